@@ -1,0 +1,91 @@
+//! Benchmark table: the paper preset (60 s at dt = 1 ms) and follower-steps per second on
+//! sparse random connected networks of 10 … 100,000 followers. Run with
+//! `cargo bench --no-default-features --bench sim` (release build). Prints a Markdown table;
+//! timings vary with machine load, so compare rows of one run, not numbers across runs.
+
+use containment::sim::presets::{self, SwarmModel};
+use containment::sim::{Run, Simulation};
+use std::time::Instant;
+
+fn time<F: FnMut()>(mut f: F) -> f64 {
+    let t = Instant::now();
+    f();
+    t.elapsed().as_secs_f64()
+}
+
+fn best_of<F: FnMut() -> f64>(n: usize, mut f: F) -> f64 {
+    (0..n).map(|_| f()).fold(f64::INFINITY, f64::min)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let quick = args.iter().any(|a| a == "--quick");
+    let max_n: usize = args
+        .iter()
+        .position(|a| a == "--max-n")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10_000);
+
+    println!("## Paper preset, t_end = 60 s, dt = 1 ms (60,000 RK4 steps, 5 AUVs)\n");
+    println!("| what | wall [s] (best of 3) | real-time factor | vs 0.15 s target |");
+    println!("|---|---|---|---|");
+    let paper = presets::paper();
+    let steps = (paper.integration.t_end_secs / paper.integration.dt_secs).round() as u64;
+    let reps = if quick { 1 } else { 3 };
+    let bare = best_of(reps, || {
+        let mut sim = Simulation::new(&paper).expect("paper preset is valid");
+        time(|| {
+            for _ in 0..steps {
+                sim.step().expect("paper run does not diverge");
+            }
+        })
+    });
+    println!(
+        "| Simulation::step only | {bare:.3} | {:.0}× | {:.2}× |",
+        60.0 / bare,
+        bare / 0.15
+    );
+    let full = best_of(reps, || {
+        let mut run = Run::new(&paper, 256 << 20).expect("paper preset is valid");
+        time(|| {
+            run.run_to(60.0, |_| {})
+                .expect("paper run does not diverge")
+        })
+    });
+    println!(
+        "| Run (metrics + hull QPs + recording every 10 ms) | {full:.3} | {:.0}× | {:.2}× |",
+        60.0 / full,
+        full / 0.15
+    );
+
+    println!(
+        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms\n"
+    );
+    println!(
+        "| model | followers | edges | steps | wall [s] | ns per follower-step | follower-steps/s | real-time factor |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut sizes = vec![10usize, 100, 1_000, 10_000, 100_000];
+    sizes.retain(|&n| n <= max_n);
+    for model in [SwarmModel::DoubleIntegrator, SwarmModel::Auv] {
+        for &n in &sizes {
+            let s = presets::swarm(n, model, 7);
+            let mut sim = Simulation::new(&s).expect("swarm preset is valid");
+            let budget = if quick { 2e5 } else { 2e6 };
+            let steps = ((budget / n as f64) as u64).clamp(20, 20_000);
+            let wall = time(|| {
+                for _ in 0..steps {
+                    sim.step().expect("swarm does not diverge");
+                }
+            });
+            let per = wall * 1e9 / (steps as f64 * n as f64);
+            let rtf = steps as f64 * s.integration.dt_secs / wall;
+            println!(
+                "| {model:?} | {n} | {} | {steps} | {wall:.3} | {per:.0} | {:.2e} | {rtf:.2}× |",
+                sim.topology().num_edges(),
+                1e9 / per
+            );
+        }
+    }
+}

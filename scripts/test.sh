@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Every test of the project, headless: formatting, lints, the core and CLI tests without any GUI
+# crate, the core built for wasm32, the app's egui_kittest UI tests, then the native app under
+# Xvfb and the web build in headless Chromium (WebGL2 and WebGPU). The README's test command.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+step() { printf '\n==> %s\n' "$*"; }
+
+command -v rustup >/dev/null && rustup component list --installed 2>/dev/null | grep -q '^clippy' || rustup component add clippy rustfmt
+rustup target list --installed | grep -q wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+step "clippy (core only, and with the app)"
+cargo clippy --no-default-features --all-targets -- -D warnings
+cargo clippy --all-targets -- -D warnings
+step "core compiles for wasm32 without the app"
+cargo check --no-default-features --lib --target wasm32-unknown-unknown
+step "core, CLI and figure tests (no GUI crates)"
+cargo test --no-default-features
+step "app UI tests (egui_kittest, no GPU)"
+cargo test --test app_ui
+step "native app under Xvfb"
+bash scripts/e2e-native.sh
+step "web app in headless Chromium (WebGL2 and WebGPU)"
+bash scripts/e2e-web.sh
+step "all tests passed"

@@ -1,0 +1,272 @@
+//! The headless command line: `run`, `check`, `presets`, `export`. Writes trajectory.csv,
+//! summary.json and the paper's figures as SVG. Exit codes: 0 ok, 2 invalid input, 3 diverged.
+
+pub mod figures;
+
+use crate::export;
+use crate::sim::{Run, Scenario, check, presets};
+use anyhow::Context as _;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+
+/// Exit code for invalid input.
+pub const EXIT_INVALID: i32 = 2;
+/// Exit code for a run that diverged or hit a model singularity.
+pub const EXIT_DIVERGED: i32 = 3;
+
+/// Command-line arguments.
+#[derive(Parser, Debug)]
+#[command(
+    name = "containment",
+    version,
+    about = "Robust containment control of uncertain Euler–Lagrange networks (Klotz, Cheng & Dixon 2016). Without a subcommand, opens the interactive app."
+)]
+pub struct Cli {
+    /// What to do (default: open the app).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run a scenario and write trajectory.csv, summary.json and fig2–fig5 SVGs into --out.
+    Run {
+        /// A preset name (see `containment presets`) or a scenario file (.toml or .json).
+        scenario: String,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Override integration.t_end_secs [s].
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Override integration.dt_secs [s].
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Override the disturbance seed.
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+    /// Validate a scenario and print L_B's eigenvalues, Lemma 1's weights and the gain conditions.
+    Check {
+        /// A preset name or a scenario file.
+        scenario: String,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the built-in presets.
+    Presets,
+    /// Print a preset's scenario file (TOML) to stdout.
+    Export {
+        /// Preset name.
+        preset: String,
+        /// Print JSON instead of TOML.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// An error that maps to an exit code.
+#[derive(Debug)]
+pub struct CliError {
+    /// Process exit code.
+    pub code: i32,
+    /// Message for stderr.
+    pub error: anyhow::Error,
+}
+
+fn invalid(e: impl Into<anyhow::Error>) -> CliError {
+    CliError {
+        code: EXIT_INVALID,
+        error: e.into(),
+    }
+}
+
+/// Load a preset by name or a scenario file by path.
+pub fn load_scenario(arg: &str) -> anyhow::Result<Scenario> {
+    if let Some(s) = presets::get(arg) {
+        return Ok(s);
+    }
+    let path = Path::new(arg);
+    if !path.exists() {
+        anyhow::bail!(
+            "\"{arg}\" is neither a preset ({}) nor an existing file",
+            presets::names().join(", ")
+        );
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    Scenario::parse(&text).with_context(|| format!("parsing {}", path.display()))
+}
+
+/// Run the CLI; `Ok(())` is exit 0.
+pub fn main_with(cmd: Command) -> Result<(), CliError> {
+    match cmd {
+        Command::Presets => {
+            for p in presets::PRESETS {
+                println!("{:<14} {}", p.name, p.summary);
+            }
+            Ok(())
+        }
+        Command::Export { preset, json } => {
+            let s = presets::get(&preset).ok_or_else(|| {
+                invalid(anyhow::anyhow!(
+                    "no preset \"{preset}\"; presets: {}",
+                    presets::names().join(", ")
+                ))
+            })?;
+            print!("{}", if json { s.to_json() } else { s.to_toml() });
+            Ok(())
+        }
+        Command::Check { scenario, json } => {
+            let s = load_scenario(&scenario).map_err(invalid)?;
+            let report = check::check(&s);
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).map_err(invalid)?
+                );
+            } else {
+                print_check(&report);
+            }
+            if report.valid {
+                Ok(())
+            } else {
+                Err(invalid(anyhow::anyhow!(
+                    "the scenario is invalid ({} error(s))",
+                    report.errors.len()
+                )))
+            }
+        }
+        Command::Run {
+            scenario,
+            out,
+            t_end,
+            dt,
+            seed,
+        } => {
+            let mut s = load_scenario(&scenario).map_err(invalid)?;
+            if let Some(t) = t_end {
+                s.integration.t_end_secs = t;
+            }
+            if let Some(d) = dt {
+                s.integration.dt_secs = d;
+            }
+            if let Some(seed) = seed {
+                s.seed = seed;
+            }
+            run(&s, &out)
+        }
+    }
+}
+
+fn print_check(r: &check::CheckReport) {
+    println!("valid: {}", r.valid);
+    for e in &r.errors {
+        println!("error: {e}");
+    }
+    for w in &r.warnings {
+        println!("warning: {w}");
+    }
+    if !r.valid {
+        return;
+    }
+    let ev: Vec<String> = r.lb_eigenvalues.iter().map(|v| format!("{v:.4}")).collect();
+    println!("eigenvalues of L_B: [{}]", ev.join(", "));
+    println!("Lemma 1 weights W = -L_B^-1 L_L (rows: followers, columns: leaders):");
+    for (i, row) in r.equilibrium_weights.iter().enumerate().take(50) {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+        let name = r.gain_conditions.get(i).map_or("", |g| g.follower.as_str());
+        println!("  {name:<6} [{}]", cells.join(", "));
+    }
+    println!("Theorem 1 gain conditions:");
+    for g in r.gain_conditions.iter().take(50) {
+        let ok = |b: bool| if b { "holds" } else { "FAILS" };
+        println!(
+            "  {:<6} (17) α1 = {} > 1/2 {}; α2 = {} > 1/2 {}; (18) {}",
+            g.follower,
+            g.alpha1,
+            ok(g.alpha1_ok),
+            g.alpha2,
+            ok(g.alpha2_ok),
+            g.condition_18
+        );
+    }
+    for a in &r.assumptions {
+        let h = match a.holds {
+            Some(true) => "holds",
+            Some(false) => "FAILS",
+            None => "unknown",
+        };
+        println!("{}: {h} — {}", a.name, a.detail);
+    }
+    for a in &r.assumed {
+        println!("assumed: {a}");
+    }
+}
+
+fn run(s: &Scenario, out: &Path) -> Result<(), CliError> {
+    let mut run = Run::new(s, crate::sim::run::DEFAULT_HISTORY_BYTES)
+        .map_err(|r| invalid(anyhow::anyhow!("invalid scenario:\n{r}")))?;
+    for w in run.sim().warnings() {
+        eprintln!("warning: {w}");
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("creating {}", out.display()))
+        .map_err(invalid)?;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {msg} [{elapsed}<{eta}]")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let t_end = s.integration.t_end_secs;
+    let start = std::time::Instant::now();
+    let result = run.run_to(t_end, |t| {
+        if let Some(b) = &bar {
+            b.set_position((1000.0 * t / t_end) as u64);
+            b.set_message(format!("t = {t:.1} s"));
+        }
+    });
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let error = result.as_ref().err().map(ToString::to_string);
+    let write = || -> anyhow::Result<()> {
+        let csv_path = out.join("trajectory.csv");
+        let f = std::fs::File::create(&csv_path)
+            .with_context(|| format!("creating {}", csv_path.display()))?;
+        export::write_csv(&run, std::io::BufWriter::new(f))
+            .with_context(|| format!("writing {}", csv_path.display()))?;
+        let summary = export::summary(&run, wall, error.clone());
+        let json_path = out.join("summary.json");
+        std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
+            .with_context(|| format!("writing {}", json_path.display()))?;
+        figures::write_all(&run, out)?;
+        Ok(())
+    };
+    write().map_err(|e| CliError { code: 1, error: e })?;
+    match result {
+        Ok(()) => {
+            eprintln!(
+                "wrote {} ({:.3} s wall, {:.0}× real time)",
+                out.display(),
+                wall,
+                run.sim().time_secs() / wall.max(1e-9)
+            );
+            Ok(())
+        }
+        Err(e) => Err(CliError {
+            code: EXIT_DIVERGED,
+            error: anyhow::anyhow!(
+                "{e}\n(the files in {} cover the run up to the failure; summary.json has \"completed\": false)",
+                out.display()
+            ),
+        }),
+    }
+}

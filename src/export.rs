@@ -1,0 +1,181 @@
+//! Exports of a run that need no file system: the trajectory as CSV text and the run summary as
+//! JSON data. The CLI writes them to files; the app offers them as downloads.
+
+use crate::sim::Run;
+use crate::sim::metrics::coordinate_names;
+use serde::Serialize;
+
+/// CSV header: t, leaders' q, then per follower q, q̇, e1, hull distances and effort norms, then ‖E1‖.
+pub fn csv_header(run: &Run) -> Vec<String> {
+    let sim = run.sim();
+    let coords = coordinate_names(sim);
+    let mut h = vec!["t_secs".to_owned()];
+    for l in &sim.scenario().leaders {
+        h.extend(coords.iter().map(|c| format!("{}_{c}", l.name)));
+    }
+    for f in &sim.scenario().followers {
+        let n = &f.name;
+        h.extend(coords.iter().map(|c| format!("{n}_{c}")));
+        h.extend(coords.iter().map(|c| format!("{n}_{c}_dot")));
+        h.extend(coords.iter().map(|c| format!("{n}_e1_{c}")));
+        h.extend(coords.iter().map(|c| format!("{n}_equilibrium_{c}")));
+        h.push(format!("{n}_hull_distance_position"));
+        h.push(format!("{n}_hull_distance_configuration"));
+        h.push(format!("{n}_force_norm"));
+        h.push(format!("{n}_moment_norm"));
+    }
+    h.push("e1_norm".to_owned());
+    h
+}
+
+/// Write the recorded history as CSV (one row per sample). Floats are written with Rust's
+/// shortest round-trip formatting, so the bytes are a deterministic function of the run.
+pub fn write_csv<W: std::io::Write>(run: &Run, out: W) -> Result<(), csv::Error> {
+    let sim = run.sim();
+    let (m, nf) = (sim.dim(), sim.num_followers());
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(csv_header(run))?;
+    let mut row: Vec<String> = Vec::new();
+    for s in run.recorder().samples() {
+        row.clear();
+        row.push(s.t_secs.to_string());
+        row.extend(s.leader_q.iter().map(f64::to_string));
+        for i in 0..nf {
+            let r = i * m..(i + 1) * m;
+            row.extend(s.follower_q(i, m).iter().map(f64::to_string));
+            row.extend(s.follower_qd(i, m, nf).iter().map(f64::to_string));
+            row.extend(
+                s.e1.get(r.clone())
+                    .unwrap_or(&[])
+                    .iter()
+                    .map(f64::to_string),
+            );
+            row.extend(
+                s.equilibrium_q
+                    .get(r)
+                    .unwrap_or(&[])
+                    .iter()
+                    .map(f64::to_string),
+            );
+            for v in [
+                &s.hull_distance_position,
+                &s.hull_distance_configuration,
+                &s.force_norm,
+                &s.moment_norm,
+            ] {
+                row.push(v.get(i).copied().unwrap_or(f64::NAN).to_string());
+            }
+        }
+        row.push(s.e1_norm.to_string());
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// The CSV as a string (for the app's download).
+pub fn csv_string(run: &Run) -> String {
+    let mut buf = Vec::new();
+    match write_csv(run, &mut buf) {
+        Ok(()) => String::from_utf8(buf).unwrap_or_default(),
+        Err(e) => format!("# CSV export failed: {e}\n"),
+    }
+}
+
+/// Per-follower part of the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct FollowerSummary {
+    /// Node name.
+    pub name: String,
+    /// q at the end of the run.
+    pub final_q: Vec<f64>,
+    /// Distance to the leaders' hull in position at the end [m].
+    pub final_hull_distance_position: f64,
+    /// Distance to the leaders' hull in R^m at the end.
+    pub final_hull_distance_configuration: f64,
+    /// Largest ‖τ_force‖ at sampling instants [N].
+    pub max_force_norm: f64,
+    /// Largest ‖τ_moment‖ at sampling instants [N·m].
+    pub max_moment_norm: f64,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Simulated horizon reached [s].
+    pub t_end_secs: f64,
+    /// Step [s].
+    pub dt_secs: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Disturbance seed.
+    pub seed: u64,
+    /// ‖E1‖ at the end.
+    pub final_e1_norm: f64,
+    /// First time after which every follower stayed within `containment_tolerance` of the hull (null if never).
+    pub containment_time_secs: Option<f64>,
+    /// Tolerance used for `containment_time_secs`.
+    pub containment_tolerance: f64,
+    /// Validation warnings.
+    pub warnings: Vec<String>,
+    /// Wall-clock time of the simulation [s].
+    pub wall_secs: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    /// Whether the run reached its horizon (false: it stopped with `error`).
+    pub completed: bool,
+    /// Why the run stopped early, if it did.
+    pub error: Option<String>,
+    /// One entry per follower.
+    pub followers: Vec<FollowerSummary>,
+}
+
+/// Build the summary of a run. `wall_secs` is measured by the caller (the core has no clock).
+pub fn summary(run: &Run, wall_secs: f64, error: Option<String>) -> RunSummary {
+    let sim = run.sim();
+    let nf = sim.num_followers();
+    let latest = run.latest();
+    let (maxf, maxm) = run.max_effort();
+    let followers = (0..nf)
+        .map(|i| FollowerSummary {
+            name: sim
+                .scenario()
+                .followers
+                .get(i)
+                .map(|f| f.name.clone())
+                .unwrap_or_default(),
+            final_q: sim.follower_q(i).to_vec(),
+            final_hull_distance_position: latest
+                .and_then(|s| s.hull_distance_position.get(i).copied())
+                .unwrap_or(f64::NAN),
+            final_hull_distance_configuration: latest
+                .and_then(|s| s.hull_distance_configuration.get(i).copied())
+                .unwrap_or(f64::NAN),
+            max_force_norm: maxf.get(i).copied().unwrap_or(0.0),
+            max_moment_norm: maxm.get(i).copied().unwrap_or(0.0),
+        })
+        .collect();
+    let t = sim.time_secs();
+    RunSummary {
+        scenario: sim.scenario().name.clone(),
+        t_end_secs: t,
+        dt_secs: sim.dt_secs(),
+        steps: sim.step_index(),
+        seed: sim.scenario().seed,
+        final_e1_norm: latest.map_or(f64::NAN, |s| s.e1_norm),
+        containment_time_secs: run.containment_time(),
+        containment_tolerance: sim.scenario().metrics.containment_tolerance,
+        warnings: sim.warnings().iter().map(ToString::to_string).collect(),
+        wall_secs,
+        real_time_factor: if wall_secs > 0.0 {
+            t / wall_secs
+        } else {
+            f64::INFINITY
+        },
+        completed: error.is_none(),
+        error,
+        followers,
+    }
+}

@@ -1,0 +1,13 @@
+//! containment: simulator and visualiser for robust containment control of leader–follower
+//! networks of uncertain Euler–Lagrange systems (Klotz, Cheng & Dixon, IJRNC 2016).
+//!
+//! [`sim`] is the pure simulation core; `cli` writes CSV/SVG/JSON (native only); `app` is the
+//! eframe/egui + wgpu visualiser (feature `app`).
+
+#[cfg(feature = "app")]
+pub mod app;
+pub mod export;
+pub mod sim;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod cli;

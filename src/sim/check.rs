@@ -1,0 +1,180 @@
+//! The report behind `containment check` and the app's gain panel: L_B's spectrum, Lemma 1's
+//! weights, the paper's assumptions, and Theorem 1's sufficient gain conditions (17)–(18).
+//! The conditions are shown, never enforced: the paper's own gains break (17) and still converge.
+
+use super::models::Model;
+use super::scenario::{DisturbanceSpec, Scenario};
+use super::validate::{self, Issue};
+use serde::Serialize;
+
+/// Above this many followers the dense eigen-decomposition of L_B is skipped.
+const EIGEN_LIMIT: usize = 2000;
+
+/// Theorem 1's gain conditions for one follower.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GainConditions {
+    /// Follower name.
+    pub follower: String,
+    /// α1.
+    pub alpha1: f64,
+    /// α2.
+    pub alpha2: f64,
+    /// (17): α1 > 1/2.
+    pub alpha1_ok: bool,
+    /// (17): α2 > 1/2.
+    pub alpha2_ok: bool,
+    /// λ_min(χ).
+    pub chi_min: f64,
+    /// λ_min(k_s + k_sᵀ)/2, positive for a positive-definite k_s.
+    pub k_s_min_eig: f64,
+    /// What (18) needs: ‖Δa‖∞ + ‖Δb‖∞ / α2 < λ_min(χ). Δa, Δb bound N_d and Ṅ_d, which depend on
+    /// the unknown disturbance and model, so (18) cannot be checked from the scenario alone.
+    pub condition_18: String,
+}
+
+/// One of the paper's assumptions, as it applies to this scenario.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AssumptionCheck {
+    /// "Assumption 1" … "Assumption 5".
+    pub name: String,
+    /// Whether it holds (`None`: cannot be decided from the scenario).
+    pub holds: Option<bool>,
+    /// Why.
+    pub detail: String,
+}
+
+/// Everything `containment check` prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CheckReport {
+    /// No errors.
+    pub valid: bool,
+    /// Validation errors.
+    pub errors: Vec<Issue>,
+    /// Validation warnings.
+    pub warnings: Vec<Issue>,
+    /// Eigenvalues of L_B, ascending (all positive ⇔ L_B positive definite); empty when invalid or too large.
+    pub lb_eigenvalues: Vec<f64>,
+    /// Lemma 1 weights W (F rows of L).
+    pub equilibrium_weights: Vec<Vec<f64>>,
+    /// Per-follower (17)/(18).
+    pub gain_conditions: Vec<GainConditions>,
+    /// The paper's Assumptions 1–5.
+    pub assumptions: Vec<AssumptionCheck>,
+    /// Statements in the scenario that are assumed rather than taken from the paper.
+    pub assumed: Vec<String>,
+}
+
+/// Build the report for a scenario.
+pub fn check(s: &Scenario) -> CheckReport {
+    let compiled = validate::compile(s);
+    let mut report = CheckReport {
+        valid: compiled.is_ok(),
+        errors: Vec::new(),
+        warnings: Vec::new(),
+        lb_eigenvalues: Vec::new(),
+        equilibrium_weights: Vec::new(),
+        gain_conditions: Vec::new(),
+        assumptions: Vec::new(),
+        assumed: s.assumed.clone(),
+    };
+    let c = match compiled {
+        Ok(c) => c,
+        Err(r) => {
+            report.errors = r.errors;
+            report.warnings = r.warnings;
+            return report;
+        }
+    };
+    report.warnings = c.warnings.clone();
+    report.lb_eigenvalues = c.topology.lb_eigenvalues(EIGEN_LIMIT).unwrap_or_default();
+    if let Some(w) = c.topology.equilibrium_weights() {
+        report.equilibrium_weights = (0..w.nrows())
+            .map(|i| w.row(i).iter().copied().collect())
+            .collect();
+    }
+    let m = c.dim;
+    for (i, g) in c.gains.iter().enumerate() {
+        let k = g.k_s();
+        let sym = nalgebra::DMatrix::from_fn(m, m, |a, b| 0.5 * (k[a * m + b] + k[b * m + a]));
+        let k_min = sym
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let chi_min = g.chi.iter().copied().fold(f64::INFINITY, f64::min);
+        report.gain_conditions.push(GainConditions {
+            follower: s.followers.get(i).map(|f| f.name.clone()).unwrap_or_default(),
+            alpha1: g.alpha1,
+            alpha2: g.alpha2,
+            alpha1_ok: g.alpha1 > 0.5,
+            alpha2_ok: g.alpha2 > 0.5,
+            chi_min,
+            k_s_min_eig: k_min,
+            condition_18: format!("needs ‖Δa‖∞ + ‖Δb‖∞/{:.3} < {chi_min:.4} (bounds on N_d, Ṅ_d: not computable from the scenario)", g.alpha2),
+        });
+    }
+    report.assumptions = assumptions(s, &c);
+    report
+}
+
+fn assumptions(s: &Scenario, c: &validate::Compiled) -> Vec<AssumptionCheck> {
+    let m = c.dim;
+    let mut spd_everywhere = true;
+    for (i, model) in c.models.iter().enumerate() {
+        let q = &c.q0[i * m..(i + 1) * m];
+        let qd = &c.qd0[i * m..(i + 1) * m];
+        let ok = model.el_terms(q, qd).ok().is_some_and(|t| {
+            let sym = (&t.m + t.m.transpose()) * 0.5;
+            (&t.m - t.m.transpose()).amax() < 1e-9 * t.m.amax().max(1.0) && sym.cholesky().is_some()
+        });
+        spd_everywhere &= ok;
+    }
+    let auv = c.models.iter().any(|m| matches!(m, Model::Auv(_)));
+    let unbounded: Vec<&str> = c
+        .leaders
+        .iter()
+        .zip(&s.leaders)
+        .filter(|(t, _)| !t.is_bounded())
+        .map(|(_, l)| l.name.as_str())
+        .collect();
+    let smooth = !matches!(s.disturbance, DisturbanceSpec::Paper { .. });
+    vec![
+        AssumptionCheck {
+            name: "Assumption 1".into(),
+            holds: Some(spd_everywhere),
+            detail: if auv {
+                "M(q) symmetric positive definite: checked at q(0); for the AUV M* = J⁻ᵀMJ⁻¹ is bounded only away from pitch ±90°".into()
+            } else {
+                "M(q) symmetric positive definite with bounds: checked at q(0) (holds everywhere for these models)".into()
+            },
+        },
+        AssumptionCheck {
+            name: "Assumption 2".into(),
+            holds: Some(true),
+            detail: "M, C, H, G are smooth for these models (the AUV's quadratic drag |ν|ν is C¹, not C²: a mild violation)".into(),
+        },
+        AssumptionCheck {
+            name: "Assumption 3".into(),
+            holds: Some(smooth),
+            detail: if smooth {
+                "the disturbance is smooth with bounded derivatives".into()
+            } else {
+                "the paper's random heave term is redrawn every step: not smooth, so Assumption 3 fails (the paper uses it anyway)".into()
+            },
+        },
+        AssumptionCheck {
+            name: "Assumption 4".into(),
+            holds: Some(unbounded.is_empty()),
+            detail: if unbounded.is_empty() {
+                "leader trajectories are smooth and bounded with bounded derivatives".into()
+            } else {
+                format!("leaders {} drift at constant velocity, so q_l is unbounded as t → ∞ (q̇_l, q̈_l stay bounded); fine on a finite horizon", unbounded.join(", "))
+            },
+        },
+        AssumptionCheck {
+            name: "Assumption 5".into(),
+            holds: Some(true),
+            detail: format!("every follower has a directed path from a leader ({} follower component(s))", c.topology.follower_components().len()),
+        },
+    ]
+}

@@ -1,0 +1,27 @@
+//! The simulation core: pure Rust, no GUI, files, clocks or threads; builds for native and wasm32.
+//!
+//! Data flow: a [`Scenario`] (serde) is checked by [`validate`] and compiled into plants
+//! ([`models`]), closed-form leaders ([`leaders`]), a graph ([`graph`]) and gains; a
+//! [`Simulation`] steps `[Q_F, Q̇_F, ν]` with fixed RK4, evaluating the model-free [`controller`]
+//! and the [`disturbance`]; a [`Run`] samples [`metrics`] into a bounded [`recorder`].
+
+pub mod check;
+pub mod controller;
+pub mod disturbance;
+pub mod graph;
+pub mod hull;
+pub mod integrator;
+pub mod leaders;
+pub mod metrics;
+pub mod models;
+pub mod presets;
+pub mod recorder;
+pub mod run;
+pub mod scenario;
+pub mod simulation;
+pub mod validate;
+
+pub use run::Run;
+pub use scenario::Scenario;
+pub use simulation::{SimError, Simulation, Snapshot};
+pub use validate::{Issue, Report};

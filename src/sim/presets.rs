@@ -1,0 +1,391 @@
+//! The preset registry, shared by the CLI, the app and the tests. Each preset is a named
+//! constructor; `assets/scenarios/<name>.toml` holds the same scenario as a file
+//! (a test checks they agree; `containment export <name>` regenerates one).
+
+use super::leaders::SineTerm;
+use super::models::{AuvParams, DisturbanceFrame, TwoLinkParams};
+use super::scenario::*;
+
+/// A named preset.
+#[derive(Clone, Copy, Debug)]
+pub struct Preset {
+    /// Registry name, e.g. "paper".
+    pub name: &'static str,
+    /// One line for menus and `containment presets`.
+    pub summary: &'static str,
+    /// Builds the scenario.
+    pub build: fn() -> Scenario,
+}
+
+/// All presets, in menu order.
+pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "paper",
+        summary: "The paper's §6: 4 helix leaders, 5 REMUS 100 AUVs (6 DOF), paper gains and disturbance",
+        build: paper,
+    },
+    Preset {
+        name: "paper-double",
+        summary: "Same network and leaders, nonidentical 3-D double integrators",
+        build: paper_double,
+    },
+    Preset {
+        name: "arms",
+        summary: "4 leader arms, 5 nonidentical planar two-link arms with gravity, in joint space",
+        build: arms,
+    },
+    Preset {
+        name: "demo-2d",
+        summary: "Small planar teaching example: 3 leaders on a rotating triangle, 4 point masses",
+        build: demo_2d,
+    },
+];
+
+/// The scenario of a preset by name.
+pub fn get(name: &str) -> Option<Scenario> {
+    PRESETS.iter().find(|p| p.name == name).map(|p| (p.build)())
+}
+
+/// Names of all presets, in menu order.
+pub fn names() -> Vec<&'static str> {
+    PRESETS.iter().map(|p| p.name).collect()
+}
+
+const PAPER_LEADERS: [[f64; 3]; 4] = [
+    [-0.5, 0.5, 0.0],
+    [-0.5, -0.5, 0.0],
+    [0.5, -0.5, 1.0],
+    [0.5, 0.5, 1.0],
+];
+const PAPER_FOLLOWERS: [[f64; 3]; 5] = [
+    [0.0, 0.6, 0.1],
+    [0.1, 0.2, 0.05],
+    [0.8, -0.2, 0.0],
+    [-0.8, 0.1, 0.1],
+    [0.2, 0.7, 0.05],
+];
+
+fn pad(p: &[f64], m: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = p.iter().copied().take(m).collect();
+    v.resize(m, 0.0);
+    v
+}
+
+/// Model-notes §1 default topology: ring F1–…–F5–F1, L1→F1, L2→F2, L3→F3, L4→F4, weights 1.
+fn paper_edges() -> Vec<EdgeSpec> {
+    let mut e: Vec<EdgeSpec> = (1..=5)
+        .map(|i| EdgeSpec::new(&format!("F{i}"), &format!("F{}", i % 5 + 1)))
+        .collect();
+    e.extend((1..=4).map(|l| EdgeSpec::new(&format!("L{l}"), &format!("F{l}"))));
+    e
+}
+
+fn paper_like(
+    name: &str,
+    description: &str,
+    m: usize,
+    model: impl Fn(usize) -> ModelSpec,
+    frame: DisturbanceFrame,
+) -> Scenario {
+    Scenario {
+        name: name.into(),
+        description: description.into(),
+        dim: m,
+        seed: 1,
+        assumed: vec![
+            "Network topology: the paper's Fig. 1 is not available; assumed ring F1–F2–F3–F4–F5–F1 with L1→F1, L2→F2, L3→F3, L4→F4, all weights 1".into(),
+            "Followers' initial velocity q̇(0) = [2, 0, 0, 0, 0, 0] (the paper lists five entries)".into(),
+        ],
+        integration: Integration::default(),
+        controller: ControllerSpec { nu0: Nu0Policy::Zero, gains: GainSpec::paper_for_dim(m) },
+        disturbance: DisturbanceSpec::Paper { frame },
+        metrics: MetricsSpec::default(),
+        leaders: PAPER_LEADERS
+            .iter()
+            .enumerate()
+            .map(|(l, p)| LeaderSpec { name: format!("L{}", l + 1), motion: MotionSpec::PaperHelix { q0: pad(p, m) } })
+            .collect(),
+        followers: PAPER_FOLLOWERS
+            .iter()
+            .enumerate()
+            .map(|(i, p)| FollowerSpec {
+                name: format!("F{}", i + 1),
+                model: model(i),
+                q0: pad(p, m),
+                qd0: Some(pad(&[2.0], m)),
+                gains: GainOverride::default(),
+            })
+            .collect(),
+        edges: paper_edges(),
+    }
+}
+
+/// The paper's AUV scenario (§6, model-notes §§1–7).
+pub fn paper() -> Scenario {
+    paper_like(
+        "paper",
+        "Klotz, Cheng & Dixon (2016) §6: four leaders on an inclined rectangle moving along a helix (radius 2 m, period 62.8 s); five fully actuated REMUS 100 AUVs with the paper's gains and disturbance (body frame, random heave term).",
+        6,
+        |_| ModelSpec::Auv {
+            params: AuvParams::default(),
+        },
+        DisturbanceFrame::Body,
+    )
+}
+
+/// The paper's network with nonidentical point masses in 3-D.
+pub fn paper_double() -> Scenario {
+    // Nonidentical masses around the AUV's surge mass (31.87 kg), ±20 %.
+    const MASSES: [f64; 5] = [25.5, 28.7, 31.9, 35.1, 38.2];
+    paper_like(
+        "paper-double",
+        "The paper's leaders, network, gains (first three entries) and disturbance, with five nonidentical 3-D double integrators (25.5–38.2 kg).",
+        3,
+        |i| ModelSpec::DoubleIntegrator {
+            mass: MASSES[i % MASSES.len()],
+        },
+        DisturbanceFrame::Configuration,
+    )
+}
+
+/// Four leader arms and five nonidentical follower arms in joint space.
+pub fn arms() -> Scenario {
+    let corners = [[0.2, 0.3], [1.0, 0.3], [1.0, 1.1], [0.2, 1.1]];
+    let leaders = corners
+        .iter()
+        .enumerate()
+        .map(|(l, c)| LeaderSpec {
+            name: format!("L{}", l + 1),
+            motion: MotionSpec::Sinusoids {
+                q0: c.to_vec(),
+                v: None,
+                terms: vec![
+                    SineTerm {
+                        coord: 0,
+                        amplitude: 0.4,
+                        omega_rad_s: 0.3,
+                        phase_rad: 0.0,
+                    },
+                    SineTerm {
+                        coord: 1,
+                        amplitude: 0.3,
+                        omega_rad_s: 0.2,
+                        phase_rad: 1.0,
+                    },
+                ],
+            },
+        })
+        .collect();
+    let starts = [[0.0, 0.0], [1.4, -0.2], [0.6, 1.6], [-0.4, 0.8], [1.5, 1.3]];
+    let scale = [0.8, 0.9, 1.0, 1.1, 1.25];
+    let followers = starts
+        .iter()
+        .zip(scale)
+        .enumerate()
+        .map(|(i, (q, s))| {
+            let d = TwoLinkParams::default();
+            FollowerSpec {
+                name: format!("F{}", i + 1),
+                model: ModelSpec::TwoLinkArm {
+                    params: TwoLinkParams {
+                        m1: d.m1 * s,
+                        m2: d.m2 * s,
+                        i1: d.i1 * s,
+                        i2: d.i2 * s,
+                        ..d
+                    },
+                },
+                q0: q.to_vec(),
+                qd0: None,
+                gains: GainOverride::default(),
+            }
+        })
+        .collect();
+    let mut edges = paper_edges();
+    edges.push(EdgeSpec::new("L4", "F5"));
+    Scenario {
+        name: "arms".into(),
+        description: "Four leader arms sweep joint-space sinusoids around a square; five planar two-link arms with gravity, viscous friction and masses from 0.8× to 1.25× nominal follow in joint space.".into(),
+        dim: 2,
+        seed: 1,
+        assumed: vec!["Not from the paper: a joint-space teaching scenario with the paper's ring topology plus L4→F5".into()],
+        // The arm's smallest inertia eigenvalue (~0.07 kg·m²) makes the loop stiff: k_s = 20 needs dt ≤ 0.2 ms with RK4.
+        integration: Integration { t_end_secs: 30.0, dt_secs: 0.0002, ..Integration::default() },
+        controller: ControllerSpec {
+            nu0: Nu0Policy::Zero,
+            gains: GainSpec { k_s: MatrixSpec::Scalar(20.0), chi: MatrixSpec::Scalar(2.0), alpha1: 2.0, alpha2: 2.0 },
+        },
+        disturbance: DisturbanceSpec::PaperSmooth { frame: DisturbanceFrame::Configuration },
+        metrics: MetricsSpec::default(),
+        leaders,
+        followers,
+        edges,
+    }
+}
+
+/// A small planar teaching example.
+pub fn demo_2d() -> Scenario {
+    use std::f64::consts::PI;
+    let leaders = (0..3)
+        .map(|l| {
+            let phase = 2.0 * PI * l as f64 / 3.0;
+            LeaderSpec {
+                name: format!("L{}", l + 1),
+                motion: MotionSpec::Sinusoids {
+                    q0: vec![0.0, 0.0],
+                    v: None,
+                    terms: vec![
+                        SineTerm {
+                            coord: 0,
+                            amplitude: 2.0,
+                            omega_rad_s: 0.2,
+                            phase_rad: phase + PI / 2.0,
+                        },
+                        SineTerm {
+                            coord: 1,
+                            amplitude: 2.0,
+                            omega_rad_s: 0.2,
+                            phase_rad: phase,
+                        },
+                    ],
+                },
+            }
+        })
+        .collect();
+    let starts = [[3.0, 3.0], [-3.0, 2.5], [-2.5, -3.0], [3.5, -2.0]];
+    let masses = [0.8, 1.0, 1.2, 1.5];
+    let followers = starts
+        .iter()
+        .zip(masses)
+        .enumerate()
+        .map(|(i, (q, mass))| FollowerSpec {
+            name: format!("F{}", i + 1),
+            model: ModelSpec::DoubleIntegrator { mass },
+            q0: q.to_vec(),
+            qd0: None,
+            gains: GainOverride::default(),
+        })
+        .collect();
+    let edges = vec![
+        EdgeSpec::new("F1", "F2"),
+        EdgeSpec::new("F2", "F3"),
+        EdgeSpec::new("F3", "F4"),
+        EdgeSpec::new("L1", "F1"),
+        EdgeSpec::new("L2", "F3"),
+        EdgeSpec::new("L3", "F4"),
+    ];
+    Scenario {
+        name: "demo-2d".into(),
+        description: "Three leaders on a triangle rotating once every 31 s; four point masses (0.8–1.5 kg) on a path graph, with a smooth sinusoidal disturbance.".into(),
+        dim: 2,
+        seed: 1,
+        assumed: vec!["Not from the paper: a planar teaching scenario".into()],
+        integration: Integration { t_end_secs: 30.0, ..Integration::default() },
+        controller: ControllerSpec {
+            nu0: Nu0Policy::Zero,
+            gains: GainSpec { k_s: MatrixSpec::Scalar(5.0), chi: MatrixSpec::Scalar(0.5), alpha1: 1.0, alpha2: 1.0 },
+        },
+        disturbance: DisturbanceSpec::Sinusoids {
+            frame: DisturbanceFrame::Configuration,
+            terms: vec![
+                SineTerm { coord: 0, amplitude: 0.3, omega_rad_s: 1.0, phase_rad: 0.0 },
+                SineTerm { coord: 1, amplitude: 0.2, omega_rad_s: 0.7, phase_rad: 0.5 },
+            ],
+        },
+        metrics: MetricsSpec::default(),
+        leaders,
+        followers,
+        edges,
+    }
+}
+
+/// Plant used by every follower of a generated swarm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SwarmModel {
+    /// 3-D point masses (dim 3), masses spread ±20 % around 31.9 kg.
+    DoubleIntegrator,
+    /// REMUS 100 AUVs (dim 6), masses spread ±20 %.
+    Auv,
+}
+
+/// A generated network: `n` followers behind the paper's four helix leaders, on a sparse random
+/// connected graph (a ring lattice with two neighbours each side plus `n / 10` random chords,
+/// seeded), every 10th follower linked to a leader. Assumption 5 holds by construction.
+pub fn swarm(n: usize, model: SwarmModel, seed: u64) -> Scenario {
+    use rand_core::{RngCore, SeedableRng};
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let mut unit = move || super::disturbance::uniform_pm1(rng.next_u64());
+    let n = n.max(1);
+    let m = match model {
+        SwarmModel::DoubleIntegrator => 3,
+        SwarmModel::Auv => 6,
+    };
+    let mut base = match model {
+        SwarmModel::DoubleIntegrator => paper_double(),
+        SwarmModel::Auv => paper(),
+    };
+    let name = |i: usize| format!("F{}", i + 1);
+    base.followers = (0..n)
+        .map(|i| {
+            let scale = 1.0 + 0.2 * unit();
+            let model = match model {
+                SwarmModel::DoubleIntegrator => ModelSpec::DoubleIntegrator { mass: 31.9 * scale },
+                SwarmModel::Auv => {
+                    let d = AuvParams::default();
+                    ModelSpec::Auv {
+                        params: AuvParams {
+                            mass: d.mass * scale,
+                            ..d
+                        },
+                    }
+                }
+            };
+            FollowerSpec {
+                name: name(i),
+                model,
+                q0: pad(&[1.5 * unit(), 1.5 * unit(), 0.5 + 0.5 * unit()], m),
+                qd0: None,
+                gains: GainOverride::default(),
+            }
+        })
+        .collect();
+    let mut edges = Vec::new();
+    if n > 1 {
+        for i in 0..n {
+            for hop in 1..=2usize.min((n - 1) / 2).max(1) {
+                let j = (i + hop) % n;
+                // Avoid listing a ring edge twice in tiny rings.
+                if j != i && (n > 2 * hop || i < j) {
+                    edges.push(EdgeSpec::new(&name(i), &name(j)));
+                }
+            }
+        }
+    }
+    let mut seen: std::collections::HashSet<(usize, usize)> = edges
+        .iter()
+        .filter_map(|e| {
+            Some((
+                e.from[1..].parse::<usize>().ok()? - 1,
+                e.to[1..].parse::<usize>().ok()? - 1,
+            ))
+        })
+        .map(|(a, b)| (a.min(b), a.max(b)))
+        .collect();
+    for _ in 0..n / 10 {
+        let a = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
+        let b = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
+        if a != b && seen.insert((a.min(b), a.max(b))) {
+            edges.push(EdgeSpec::new(&name(a), &name(b)));
+        }
+    }
+    for (k, i) in (0..n).step_by(10).enumerate() {
+        edges.push(EdgeSpec::new(&format!("L{}", k % 4 + 1), &name(i)));
+    }
+    base.edges = edges;
+    base.name = format!("swarm-{n}");
+    base.description = format!(
+        "{n} followers ({model:?}) behind the paper's four helix leaders on a sparse random connected graph (seed {seed})."
+    );
+    base.assumed = vec!["Generated network, not from the paper".into()];
+    base
+}

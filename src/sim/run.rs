@@ -1,0 +1,165 @@
+//! A run: a [`Simulation`] plus its sampling, bounded recording, containment clock and running
+//! maxima. The CLI, the app and the tests all drive runs through this one type.
+
+use super::hull::HullWorkspace;
+use super::metrics::{self, ContainmentClock, Sample};
+use super::recorder::Recorder;
+use super::scenario::Scenario;
+use super::simulation::{SimError, Simulation};
+use super::validate::Report;
+
+/// Default memory budget of a run's history [bytes] (256 MiB).
+pub const DEFAULT_HISTORY_BYTES: usize = 256 << 20;
+
+/// A simulation being run and measured.
+#[derive(Clone, Debug)]
+pub struct Run {
+    sim: Simulation,
+    recorder: Recorder,
+    clock: ContainmentClock,
+    ws: HullWorkspace,
+    record_every_steps: u64,
+    max_force: Vec<f64>,
+    max_moment: Vec<f64>,
+    latest: Option<Sample>,
+}
+
+impl Run {
+    /// Validate and start a run at t = 0 with a history of at most `history_bytes`.
+    pub fn new(scenario: &Scenario, history_bytes: usize) -> Result<Self, Report> {
+        let sim = Simulation::new(scenario)?;
+        let (nf, nl, m) = (sim.num_followers(), sim.num_leaders(), sim.dim());
+        let every = (scenario.integration.record_interval_secs / scenario.integration.dt_secs)
+            .round()
+            .max(1.0) as u64;
+        let mut run = Self {
+            recorder: Recorder::with_budget(history_bytes, nf, nl, m),
+            clock: ContainmentClock::new(scenario.metrics.containment_tolerance),
+            ws: HullWorkspace::default(),
+            record_every_steps: every,
+            max_force: vec![0.0; nf],
+            max_moment: vec![0.0; nf],
+            latest: None,
+            sim,
+        };
+        run.measure();
+        Ok(run)
+    }
+
+    /// The simulation (read-only).
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The simulation, to change gains or edges between steps.
+    pub fn sim_mut(&mut self) -> &mut Simulation {
+        &mut self.sim
+    }
+
+    /// The recorded history.
+    pub fn recorder(&self) -> &Recorder {
+        &self.recorder
+    }
+
+    /// The most recent sample (taken at the last recording instant).
+    pub fn latest(&self) -> Option<&Sample> {
+        self.latest.as_ref()
+    }
+
+    /// Steps between samples.
+    pub fn record_every_steps(&self) -> u64 {
+        self.record_every_steps
+    }
+
+    /// Time to containment so far.
+    pub fn containment_time(&self) -> Option<f64> {
+        self.clock.containment_time()
+    }
+
+    /// Largest ‖force‖ and ‖moment‖ seen per follower, at sampling instants.
+    pub fn max_effort(&self) -> (&[f64], &[f64]) {
+        (&self.max_force, &self.max_moment)
+    }
+
+    fn measure(&mut self) {
+        let s = metrics::sample(&mut self.sim, &mut self.ws);
+        self.clock.observe(&s);
+        for (m, f) in self.max_force.iter_mut().zip(&s.force_norm) {
+            *m = m.max(*f);
+        }
+        for (m, f) in self.max_moment.iter_mut().zip(&s.moment_norm) {
+            *m = m.max(*f);
+        }
+        self.recorder.offer(s.clone());
+        self.latest = Some(s);
+    }
+
+    /// One RK4 step, measuring and recording on the sampling grid.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        self.sim.step()?;
+        if self
+            .sim
+            .step_index()
+            .is_multiple_of(self.record_every_steps)
+        {
+            self.measure();
+        }
+        Ok(())
+    }
+
+    /// Step until `t_end_secs` (the scenario's horizon if `None`), calling `progress(t)` now and then.
+    pub fn run_to(
+        &mut self,
+        t_end_secs: f64,
+        mut progress: impl FnMut(f64),
+    ) -> Result<(), SimError> {
+        let target = (t_end_secs / self.sim.dt_secs()).round() as u64;
+        let report_every = (target / 200).max(1);
+        while self.sim.step_index() < target {
+            self.step()?;
+            if self.sim.step_index().is_multiple_of(report_every) {
+                progress(self.sim.time_secs());
+            }
+        }
+        Ok(())
+    }
+
+    /// Go back to a recorded instant: the state is restored, later history is dropped, and the
+    /// run continues from there with the gains and topology in use now.
+    pub fn rewind_to(&mut self, t_secs: f64) -> bool {
+        let Some(s) = self
+            .recorder
+            .samples()
+            .iter()
+            .rev()
+            .find(|s| s.t_secs <= t_secs)
+            .cloned()
+        else {
+            return false;
+        };
+        if !self.sim.restore(&s.snapshot) {
+            return false;
+        }
+        self.recorder.truncate_after(s.t_secs);
+        // The clock and maxima restart from the recorded history up to this point.
+        self.clock = ContainmentClock::new(self.clock.tolerance());
+        self.max_force.iter_mut().for_each(|v| *v = 0.0);
+        self.max_moment.iter_mut().for_each(|v| *v = 0.0);
+        for old in self.recorder.samples() {
+            self.clock.observe(old);
+            for (m, f) in self.max_force.iter_mut().zip(&old.force_norm) {
+                *m = m.max(*f);
+            }
+            for (m, f) in self.max_moment.iter_mut().zip(&old.moment_norm) {
+                *m = m.max(*f);
+            }
+        }
+        self.latest = Some(s);
+        true
+    }
+
+    /// Re-measure the current instant (after a gain or topology edit, so q_d and e1 show it at once).
+    pub fn refresh_latest(&mut self) {
+        self.latest = Some(metrics::sample(&mut self.sim, &mut self.ws));
+    }
+}

@@ -1,0 +1,441 @@
+//! The scenario file format: everything a run needs, as plain serde data (TOML for hand-written
+//! files, JSON accepted too). A `Scenario` is the user's document; [`crate::sim::validate`] checks it
+//! and [`crate::sim::Simulation::new`] turns a valid one into a running simulation.
+
+use super::leaders::SineTerm;
+use super::models::{AuvParams, DisturbanceFrame, TwoLinkParams};
+use serde::{Deserialize, Serialize};
+
+/// A complete scenario: network, plants, leaders, gains, disturbance and integration settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name, used in file names and the UI.
+    pub name: String,
+    /// One-paragraph description shown in the UI and `containment presets`.
+    #[serde(default)]
+    pub description: String,
+    /// Configuration dimension m shared by all agents (1..=6): 6 for the AUV, 2 for the arm.
+    pub dim: usize,
+    /// Seed of the disturbance's random generator (default: 0).
+    #[serde(default)]
+    pub seed: u64,
+    /// Statements that are assumptions rather than facts of the paper (shown as "assumed" in the UI).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub assumed: Vec<String>,
+    /// Step size, horizon and recording interval.
+    #[serde(default)]
+    pub integration: Integration,
+    /// Default gains and the ν(0) policy.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// The exogenous disturbance d_i(t).
+    #[serde(default)]
+    pub disturbance: DisturbanceSpec,
+    /// Metric settings.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+    /// Leaders 1..L (they only transmit).
+    pub leaders: Vec<LeaderSpec>,
+    /// Followers L+1..L+F.
+    pub followers: Vec<FollowerSpec>,
+    /// Communication edges, by node name: follower–follower edges are undirected, a leader–follower
+    /// edge means the leader transmits to the follower.
+    pub edges: Vec<EdgeSpec>,
+}
+
+/// Fixed-step RK4 settings (model-notes §7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Integration {
+    /// RK4 step [s] (default: 0.001). The sign terms in ν̇ make the right-hand side discontinuous, so the step is fixed.
+    pub dt_secs: f64,
+    /// Simulated horizon [s] (default: 60, one turn of the paper's helix).
+    pub t_end_secs: f64,
+    /// Interval between recorded samples [s] (default: 0.01); rounded to a whole number of steps.
+    pub record_interval_secs: f64,
+}
+
+impl Default for Integration {
+    fn default() -> Self {
+        Self {
+            dt_secs: 0.001,
+            t_end_secs: 60.0,
+            record_interval_secs: 0.01,
+        }
+    }
+}
+
+/// Initial value of the controller's internal state ν_i(0) (paper eq. 9: "user-specified").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Nu0Policy {
+    /// ν_i(0) = 0 (the paper's literal reading; default).
+    #[default]
+    Zero,
+    /// ν_i(0) chosen so that τ_i(0) = 0 (no initial control jump).
+    ZeroTorque,
+}
+
+/// Controller settings shared by all followers unless a follower overrides its gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// ν(0) policy (default: zero).
+    pub nu0: Nu0Policy,
+    /// Gains of every follower that does not override them (default: the paper's gains).
+    pub gains: GainSpec,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self {
+            nu0: Nu0Policy::Zero,
+            gains: GainSpec::paper(),
+        }
+    }
+}
+
+/// A gain matrix given as one number (times I), a diagonal, or a full m×m matrix (rows).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum MatrixSpec {
+    /// `c · I`.
+    Scalar(f64),
+    /// `diag(d)`.
+    Diagonal(Vec<f64>),
+    /// Full matrix, row by row.
+    Full(Vec<Vec<f64>>),
+}
+
+impl MatrixSpec {
+    /// Row-major m×m matrix, or `None` if the shape does not match m.
+    pub fn to_dense(&self, m: usize) -> Option<Vec<f64>> {
+        let mut out = vec![0.0; m * m];
+        match self {
+            Self::Scalar(c) => (0..m).for_each(|k| out[k * m + k] = *c),
+            Self::Diagonal(d) if d.len() == m => (0..m).for_each(|k| out[k * m + k] = d[k]),
+            Self::Full(rows) if rows.len() == m && rows.iter().all(|r| r.len() == m) => {
+                for (r, row) in rows.iter().enumerate() {
+                    out[r * m..(r + 1) * m].copy_from_slice(row);
+                }
+            }
+            _ => return None,
+        }
+        Some(out)
+    }
+
+    /// The diagonal, or `None` if the shape does not match m or the matrix is not diagonal.
+    pub fn to_diagonal(&self, m: usize) -> Option<Vec<f64>> {
+        let dense = self.to_dense(m)?;
+        let off_diag_zero = (0..m).all(|r| (0..m).all(|c| r == c || dense[r * m + c] == 0.0));
+        off_diag_zero.then(|| (0..m).map(|k| dense[k * m + k]).collect())
+    }
+}
+
+/// The gains of eqs. (8)–(9) for one follower.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainSpec {
+    /// k_s: constant positive-definite m×m feedback gain (paper: diag(150,150,150,1,5,70)).
+    pub k_s: MatrixSpec,
+    /// χ: constant diagonal positive-definite sign-term gain (paper: diag(50,50,50,0.1,0.2,0.2)).
+    pub chi: MatrixSpec,
+    /// α1 > 0: weight of e1 in e2 = ė1 + α1 e1 [1/s] (paper: 0.2).
+    pub alpha1: f64,
+    /// α2 > 0: weight of e2 in ν̇ [1/s] (paper: 0.1).
+    pub alpha2: f64,
+}
+
+impl GainSpec {
+    /// The paper's gains (§6), identical for every follower (for m < 6 the first m entries are used).
+    pub fn paper() -> Self {
+        Self {
+            k_s: MatrixSpec::Diagonal(vec![150.0, 150.0, 150.0, 1.0, 5.0, 70.0]),
+            chi: MatrixSpec::Diagonal(vec![50.0, 50.0, 50.0, 0.1, 0.2, 0.2]),
+            alpha1: 0.2,
+            alpha2: 0.1,
+        }
+    }
+
+    /// The paper's gains truncated to the first `m` coordinates.
+    pub fn paper_for_dim(m: usize) -> Self {
+        let p = Self::paper();
+        let cut = |s: MatrixSpec| match s {
+            MatrixSpec::Diagonal(d) => MatrixSpec::Diagonal(d.into_iter().take(m).collect()),
+            other => other,
+        };
+        Self {
+            k_s: cut(p.k_s),
+            chi: cut(p.chi),
+            ..p
+        }
+    }
+}
+
+impl Default for GainSpec {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+/// Per-follower gain overrides; a field left out takes the scenario's default.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GainOverride {
+    /// Overrides `controller.gains.k_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_s: Option<MatrixSpec>,
+    /// Overrides `controller.gains.chi`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chi: Option<MatrixSpec>,
+    /// Overrides `controller.gains.alpha1`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha1: Option<f64>,
+    /// Overrides `controller.gains.alpha2`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha2: Option<f64>,
+}
+
+impl GainOverride {
+    /// These overrides applied on top of `base`.
+    pub fn resolve(&self, base: &GainSpec) -> GainSpec {
+        GainSpec {
+            k_s: self.k_s.clone().unwrap_or_else(|| base.k_s.clone()),
+            chi: self.chi.clone().unwrap_or_else(|| base.chi.clone()),
+            alpha1: self.alpha1.unwrap_or(base.alpha1),
+            alpha2: self.alpha2.unwrap_or(base.alpha2),
+        }
+    }
+
+    /// Whether nothing is overridden.
+    pub fn is_empty(&self) -> bool {
+        self == &Self::default()
+    }
+}
+
+/// The disturbance d_i(t) of eq. (1) (model-notes §6).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DisturbanceSpec {
+    /// d = 0.
+    None,
+    /// The paper's d = [v1 sin(0.5t), 0.5 v2 sin(0.25t), 0.2 v3 r(t), 0, 0, 0], r uniform in [−1, 1],
+    /// drawn once per step from the seeded generator. Not smooth: it breaks Assumption 3.
+    Paper {
+        /// Frame of d and of the velocities v (default: body, as the paper's §6 writes it with u, v, w).
+        #[serde(default = "body_frame")]
+        frame: DisturbanceFrame,
+    },
+    /// The paper's two sinusoidal terms without the random one (smooth: meets Assumption 3).
+    PaperSmooth {
+        /// Frame of d and of the velocities v (default: body).
+        #[serde(default = "body_frame")]
+        frame: DisturbanceFrame,
+    },
+    /// Additive sinusoids d_k = Σ A sin(ωt + φ), independent of the state.
+    Sinusoids {
+        /// Frame of d (default: configuration).
+        #[serde(default)]
+        frame: DisturbanceFrame,
+        /// The terms [N or N·m].
+        terms: Vec<SineTerm>,
+    },
+}
+
+fn body_frame() -> DisturbanceFrame {
+    DisturbanceFrame::Body
+}
+
+impl Default for DisturbanceSpec {
+    fn default() -> Self {
+        Self::Paper {
+            frame: DisturbanceFrame::Body,
+        }
+    }
+}
+
+/// Metric settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MetricsSpec {
+    /// A follower counts as contained when its configuration-space hull distance is at most this
+    /// [m, rad mixed: the Euclidean norm in R^m] (default: 0.05).
+    pub containment_tolerance: f64,
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self {
+            containment_tolerance: 0.05,
+        }
+    }
+}
+
+/// One leader and its closed-form motion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeaderSpec {
+    /// Unique node name (e.g. "L1").
+    pub name: String,
+    /// How it moves.
+    pub motion: MotionSpec,
+}
+
+/// Closed-form leader motion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MotionSpec {
+    /// Fixed at `q`.
+    Static {
+        /// Configuration [m, rad].
+        q: Vec<f64>,
+    },
+    /// `q0 + v t`.
+    ConstantVelocity {
+        /// Configuration at t = 0.
+        q0: Vec<f64>,
+        /// Velocity.
+        v: Vec<f64>,
+    },
+    /// `q0 + v t + Σ A sin(ωt + φ)` per coordinate.
+    Sinusoids {
+        /// Offset.
+        q0: Vec<f64>,
+        /// Velocity (default: zero).
+        #[serde(default)]
+        v: Option<Vec<f64>>,
+        /// The sinusoidal terms.
+        terms: Vec<SineTerm>,
+    },
+    /// The paper's helix (§6) starting from `q0`.
+    PaperHelix {
+        /// Configuration at t = 0.
+        q0: Vec<f64>,
+    },
+}
+
+/// A follower's plant model and its parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModelSpec {
+    /// Point mass, `M = mass·I`, in the scenario's dimension.
+    DoubleIntegrator {
+        /// Mass [kg] (default: 1).
+        #[serde(default = "one")]
+        mass: f64,
+    },
+    /// Planar two-link arm (dim must be 2).
+    TwoLinkArm {
+        /// Parameters; any left out take the defaults.
+        #[serde(default, skip_serializing_if = "is_default")]
+        params: TwoLinkParams,
+    },
+    /// REMUS 100 AUV (dim must be 6).
+    Auv {
+        /// Parameters; any left out take Fossen's REMUS 100 values.
+        #[serde(default, skip_serializing_if = "is_default")]
+        params: AuvParams,
+    },
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    v == &T::default()
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One follower.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FollowerSpec {
+    /// Unique node name (e.g. "F1").
+    pub name: String,
+    /// The plant (unknown to the controller).
+    pub model: ModelSpec,
+    /// q(0) [m, rad].
+    pub q0: Vec<f64>,
+    /// q̇(0) [m/s, rad/s] (default: zero).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd0: Option<Vec<f64>>,
+    /// Gains that differ from the scenario's defaults.
+    #[serde(default, skip_serializing_if = "GainOverride::is_empty")]
+    pub gains: GainOverride,
+}
+
+/// A weighted edge between two named nodes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeSpec {
+    /// One end (for a leader edge, either end may be the leader).
+    pub from: String,
+    /// The other end.
+    pub to: String,
+    /// a_ij > 0 (default: 1).
+    #[serde(default = "one")]
+    pub weight: f64,
+}
+
+impl EdgeSpec {
+    /// An edge of weight 1.
+    pub fn new(from: &str, to: &str) -> Self {
+        Self {
+            from: from.to_owned(),
+            to: to.to_owned(),
+            weight: 1.0,
+        }
+    }
+}
+
+/// Why a scenario file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ParseError {
+    /// TOML syntax or schema error (the message names the line and field).
+    #[error("scenario TOML: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// JSON syntax or schema error (the message names the line and column).
+    #[error("scenario JSON: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+impl Scenario {
+    /// Parse TOML, or JSON when the text starts with `{`.
+    pub fn parse(text: &str) -> Result<Self, ParseError> {
+        if text.trim_start().starts_with('{') {
+            Ok(serde_json::from_str(text)?)
+        } else {
+            Ok(toml::from_str(text)?)
+        }
+    }
+
+    /// The scenario as a TOML document.
+    pub fn to_toml(&self) -> String {
+        // Serialising plain data with string keys cannot fail; fall back to JSON if it ever does.
+        toml::to_string(self)
+            .unwrap_or_else(|e| format!("# TOML export failed: {e}\n{}", self.to_json()))
+    }
+
+    /// The scenario as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Index of a leader by name.
+    pub fn leader_index(&self, name: &str) -> Option<usize> {
+        self.leaders.iter().position(|l| l.name == name)
+    }
+
+    /// Index of a follower by name.
+    pub fn follower_index(&self, name: &str) -> Option<usize> {
+        self.followers.iter().position(|f| f.name == name)
+    }
+
+    /// The effective gains of follower `i` (its overrides on top of the defaults).
+    pub fn follower_gains(&self, i: usize) -> Option<GainSpec> {
+        self.followers
+            .get(i)
+            .map(|f| f.gains.resolve(&self.controller.gains))
+    }
+}

@@ -1,0 +1,679 @@
+//! Validation of a [`Scenario`]: every error names the field and the fix, and all errors are
+//! reported at once. Validation also compiles the scenario into the pieces a simulation runs on
+//! ([`Compiled`]), so there is one place that interprets the file.
+
+use super::controller::FollowerGains;
+use super::graph::{FollowerEdge, LeaderEdge, Topology};
+use super::leaders::LeaderTrajectory;
+use super::models::{Auv, DoubleIntegrator, MAX_DIM, Model, TwoLinkArm};
+use super::scenario::{EdgeSpec, GainSpec, ModelSpec, MotionSpec, Scenario};
+use std::collections::{BTreeMap, HashMap};
+use std::fmt;
+
+/// One finding about a scenario.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Issue {
+    /// Path of the offending field, e.g. `followers[2].gains.alpha1` or `edges[4].weight`.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+    /// How to fix it.
+    pub fix: String,
+}
+
+impl Issue {
+    fn new(field: impl Into<String>, message: impl Into<String>, fix: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            message: message.into(),
+            fix: fix.into(),
+        }
+    }
+}
+
+impl fmt::Display for Issue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {} (fix: {})", self.field, self.message, self.fix)
+    }
+}
+
+/// All errors and warnings of a scenario.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Report {
+    /// Problems that prevent a run.
+    pub errors: Vec<Issue>,
+    /// Problems that allow a run but deserve attention.
+    pub warnings: Vec<Issue>,
+}
+
+impl Report {
+    /// Whether there are no errors.
+    pub fn is_valid(&self) -> bool {
+        self.errors.is_empty()
+    }
+
+    fn error(
+        &mut self,
+        field: impl Into<String>,
+        message: impl Into<String>,
+        fix: impl Into<String>,
+    ) {
+        self.errors.push(Issue::new(field, message, fix));
+    }
+
+    fn warn(
+        &mut self,
+        field: impl Into<String>,
+        message: impl Into<String>,
+        fix: impl Into<String>,
+    ) {
+        self.warnings.push(Issue::new(field, message, fix));
+    }
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for e in &self.errors {
+            writeln!(f, "error: {e}")?;
+        }
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Report {}
+
+/// A valid scenario compiled into the data the simulation steps.
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    /// Configuration dimension m.
+    pub dim: usize,
+    /// One plant per follower.
+    pub models: Vec<Model>,
+    /// One closed-form trajectory per leader.
+    pub leaders: Vec<LeaderTrajectory>,
+    /// The graph.
+    pub topology: Topology,
+    /// One gain set per follower.
+    pub gains: Vec<FollowerGains>,
+    /// Followers' q(0), F·m.
+    pub q0: Vec<f64>,
+    /// Followers' q̇(0), F·m.
+    pub qd0: Vec<f64>,
+    /// Warnings found while compiling.
+    pub warnings: Vec<Issue>,
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn check_vec(report: &mut Report, field: &str, v: &[f64], m: usize) -> bool {
+    if v.len() != m {
+        report.error(
+            field,
+            format!("has {} entries but the scenario's dim is {m}", v.len()),
+            format!("give exactly {m} numbers"),
+        );
+        false
+    } else if !all_finite(v) {
+        report.error(
+            field,
+            "contains a non-finite number (NaN or infinity)",
+            "use finite numbers",
+        );
+        false
+    } else {
+        true
+    }
+}
+
+/// Check and compile a scenario. On success also returns the warnings (in `Compiled::warnings`).
+pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
+    let mut r = Report::default();
+    let m = s.dim;
+    if !(1..=MAX_DIM).contains(&m) {
+        r.error(
+            "dim",
+            format!("is {m}; the configuration dimension must be 1 to 6"),
+            "set dim to 1..=6 (6 for the AUV, 2 for the two-link arm)",
+        );
+        return Err(r);
+    }
+    check_integration(s, &mut r);
+    if !(s.metrics.containment_tolerance.is_finite() && s.metrics.containment_tolerance > 0.0) {
+        r.error(
+            "metrics.containment_tolerance",
+            format!(
+                "is {}; it must be positive",
+                s.metrics.containment_tolerance
+            ),
+            "use a small positive distance such as 0.05",
+        );
+    }
+    check_disturbance(s, &mut r);
+
+    let names = check_names(s, &mut r);
+    let leaders: Vec<LeaderTrajectory> = s
+        .leaders
+        .iter()
+        .enumerate()
+        .filter_map(|(l, spec)| {
+            compile_motion(&mut r, &format!("leaders[{l}].motion"), &spec.motion, m)
+        })
+        .collect();
+
+    let mut models = Vec::with_capacity(s.followers.len());
+    let mut gains = Vec::with_capacity(s.followers.len());
+    let mut q0 = Vec::with_capacity(s.followers.len() * m);
+    let mut qd0 = Vec::with_capacity(s.followers.len() * m);
+    let default_gains_ok =
+        check_gains(&mut r, "controller.gains", &s.controller.gains, m).is_some();
+    for (i, f) in s.followers.iter().enumerate() {
+        let base = format!("followers[{i}]");
+        if let Some(model) = compile_model(&mut r, &format!("{base}.model"), &f.model, m) {
+            models.push(model);
+        }
+        if check_vec(&mut r, &format!("{base}.q0"), &f.q0, m) {
+            q0.extend_from_slice(&f.q0);
+            if matches!(f.model, ModelSpec::Auv { .. })
+                && m == 6
+                && libm::cos(f.q0[4]).abs()
+                    < libm::cos(super::simulation::PITCH_LIMIT_DEG.to_radians())
+            {
+                r.error(format!("{base}.q0[4]"), "initial pitch is beyond ±85°, next to the Euler-angle singularity at ±90° where the AUV's kinematics break down", "start with |pitch| below 85° (1.48 rad)");
+            }
+        }
+        let qd = f.qd0.clone().unwrap_or_else(|| vec![0.0; m]);
+        if check_vec(&mut r, &format!("{base}.qd0"), &qd, m) {
+            qd0.extend_from_slice(&qd);
+        }
+        let resolved = f.gains.resolve(&s.controller.gains);
+        // Report a bad default once, at controller.gains, not again for every follower using it.
+        let own_field = if f.gains.is_empty() {
+            None
+        } else {
+            Some(format!("{base}.gains"))
+        };
+        match own_field {
+            Some(field) => {
+                if let Some(g) = check_gains(&mut r, &field, &resolved, m) {
+                    gains.push(g);
+                }
+            }
+            None if default_gains_ok => {
+                if let Some(g) = check_gains(&mut Report::default(), "", &resolved, m) {
+                    gains.push(g);
+                }
+            }
+            None => {}
+        }
+    }
+    let (fe, le) = compile_edges(&mut r, s, &names);
+    if !r.is_valid() {
+        return Err(r);
+    }
+    let topology = Topology::new(s.leaders.len(), s.followers.len(), &fe, &le);
+    check_assumption5(&mut r, s, &topology);
+    if !r.is_valid() {
+        return Err(r);
+    }
+    Ok(Compiled {
+        dim: m,
+        models,
+        leaders,
+        topology,
+        gains,
+        q0,
+        qd0,
+        warnings: r.warnings,
+    })
+}
+
+/// Validate without keeping the compiled pieces.
+pub fn validate(s: &Scenario) -> Report {
+    match compile(s) {
+        Ok(c) => Report {
+            errors: Vec::new(),
+            warnings: c.warnings,
+        },
+        Err(r) => r,
+    }
+}
+
+fn check_integration(s: &Scenario, r: &mut Report) {
+    let i = &s.integration;
+    if !(i.dt_secs.is_finite() && i.dt_secs > 0.0) {
+        r.error(
+            "integration.dt_secs",
+            format!("is {}; the step must be positive", i.dt_secs),
+            "use a small positive step such as 0.001",
+        );
+    }
+    if !(i.t_end_secs.is_finite() && i.t_end_secs > 0.0) {
+        r.error(
+            "integration.t_end_secs",
+            format!("is {}; the horizon must be positive", i.t_end_secs),
+            "use a positive duration such as 60",
+        );
+    } else if i.dt_secs.is_finite() && i.dt_secs > i.t_end_secs {
+        r.error(
+            "integration.dt_secs",
+            format!(
+                "{} s is longer than t_end_secs = {} s",
+                i.dt_secs, i.t_end_secs
+            ),
+            "make dt_secs smaller than t_end_secs",
+        );
+    }
+    if !(i.record_interval_secs.is_finite() && i.record_interval_secs > 0.0) {
+        r.error(
+            "integration.record_interval_secs",
+            format!("is {}; it must be positive", i.record_interval_secs),
+            "use e.g. 0.01",
+        );
+    }
+    if i.t_end_secs.is_finite() && i.dt_secs > 0.0 && i.t_end_secs / i.dt_secs > 1e10 {
+        r.error(
+            "integration.dt_secs",
+            "the run would take more than 10^10 steps",
+            "use a larger dt_secs or a shorter t_end_secs",
+        );
+    }
+}
+
+fn check_disturbance(s: &Scenario, r: &mut Report) {
+    use super::scenario::DisturbanceSpec;
+    if let DisturbanceSpec::Sinusoids { terms, .. } = &s.disturbance {
+        for (k, t) in terms.iter().enumerate() {
+            let f = format!("disturbance.terms[{k}]");
+            if t.coord >= s.dim {
+                r.error(
+                    format!("{f}.coord"),
+                    format!("is {} but coordinates are 0..{}", t.coord, s.dim),
+                    format!("use a coordinate below {}", s.dim),
+                );
+            }
+            if !(t.amplitude.is_finite() && t.omega_rad_s.is_finite() && t.phase_rad.is_finite()) {
+                r.error(
+                    &f,
+                    "has a non-finite amplitude, frequency or phase",
+                    "use finite numbers",
+                );
+            }
+        }
+    }
+    if let DisturbanceSpec::Paper { .. } = &s.disturbance {
+        r.warn("disturbance", "the paper's random term r(t) is redrawn every step: it is not smooth and breaks Assumption 3", "use kind = \"paper_smooth\" for a disturbance that meets Assumption 3");
+    }
+}
+
+/// Node names → (is_leader, index); reports empty and duplicate names.
+fn check_names(s: &Scenario, r: &mut Report) -> HashMap<String, (bool, usize)> {
+    if s.leaders.is_empty() {
+        r.error(
+            "leaders",
+            "there are no leaders",
+            "add at least one [[leaders]] entry",
+        );
+    }
+    if s.followers.is_empty() {
+        r.error(
+            "followers",
+            "there are no followers",
+            "add at least one [[followers]] entry",
+        );
+    }
+    let mut names = HashMap::new();
+    let all = s
+        .leaders
+        .iter()
+        .map(|l| (true, &l.name))
+        .chain(s.followers.iter().map(|f| (false, &f.name)));
+    let mut counters = [0usize, 0usize];
+    for (is_leader, name) in all {
+        let group = if is_leader { "leaders" } else { "followers" };
+        let idx = counters[usize::from(!is_leader)];
+        counters[usize::from(!is_leader)] += 1;
+        let field = format!("{group}[{idx}].name");
+        if name.trim().is_empty() {
+            r.error(
+                field,
+                "is empty",
+                "give every node a unique name such as \"L1\" or \"F3\"",
+            );
+        } else if names.insert(name.clone(), (is_leader, idx)).is_some() {
+            r.error(
+                field,
+                format!("\"{name}\" is used by another node"),
+                "give every node a unique name",
+            );
+        }
+    }
+    names
+}
+
+fn compile_motion(
+    r: &mut Report,
+    field: &str,
+    motion: &MotionSpec,
+    m: usize,
+) -> Option<LeaderTrajectory> {
+    let ok_before = r.errors.len();
+    let traj = match motion {
+        MotionSpec::Static { q } => {
+            check_vec(r, &format!("{field}.q"), q, m);
+            LeaderTrajectory {
+                q0: q.clone(),
+                v: vec![0.0; m],
+                terms: Vec::new(),
+            }
+        }
+        MotionSpec::ConstantVelocity { q0, v } => {
+            check_vec(r, &format!("{field}.q0"), q0, m);
+            check_vec(r, &format!("{field}.v"), v, m);
+            LeaderTrajectory {
+                q0: q0.clone(),
+                v: v.clone(),
+                terms: Vec::new(),
+            }
+        }
+        MotionSpec::Sinusoids { q0, v, terms } => {
+            check_vec(r, &format!("{field}.q0"), q0, m);
+            let v = v.clone().unwrap_or_else(|| vec![0.0; m]);
+            check_vec(r, &format!("{field}.v"), &v, m);
+            for (k, t) in terms.iter().enumerate() {
+                if t.coord >= m {
+                    r.error(
+                        format!("{field}.terms[{k}].coord"),
+                        format!("is {} but coordinates are 0..{m}", t.coord),
+                        format!("use a coordinate below {m}"),
+                    );
+                }
+                if !(t.amplitude.is_finite()
+                    && t.omega_rad_s.is_finite()
+                    && t.phase_rad.is_finite())
+                {
+                    r.error(
+                        format!("{field}.terms[{k}]"),
+                        "has a non-finite amplitude, frequency or phase",
+                        "use finite numbers",
+                    );
+                }
+            }
+            LeaderTrajectory {
+                q0: q0.clone(),
+                v,
+                terms: terms.clone(),
+            }
+        }
+        MotionSpec::PaperHelix { q0 } => {
+            check_vec(r, &format!("{field}.q0"), q0, m);
+            LeaderTrajectory::paper_helix(q0)
+        }
+    };
+    (r.errors.len() == ok_before).then_some(traj)
+}
+
+fn compile_model(r: &mut Report, field: &str, spec: &ModelSpec, m: usize) -> Option<Model> {
+    let bad_params = |r: &mut Report, fields: Vec<&'static str>| {
+        for name in &fields {
+            r.error(
+                format!("{field}.params.{name}"),
+                "must be finite and positive (friction and gravity: non-negative)",
+                "use a physical value or leave the field out for the default",
+            );
+        }
+        fields.is_empty()
+    };
+    match spec {
+        ModelSpec::DoubleIntegrator { mass } => {
+            if !(mass.is_finite() && *mass > 0.0) {
+                r.error(
+                    format!("{field}.mass"),
+                    format!("is {mass}; a mass must be positive"),
+                    "use a positive mass in kg",
+                );
+                return None;
+            }
+            Some(Model::DoubleIntegrator(DoubleIntegrator {
+                dim: m,
+                mass: *mass,
+            }))
+        }
+        ModelSpec::TwoLinkArm { params } => {
+            if m != 2 {
+                r.error(
+                    format!("{field}.kind"),
+                    format!("a two-link arm has 2 joints but the scenario's dim is {m}"),
+                    "set dim = 2, or use kind = \"double_integrator\"",
+                );
+                return None;
+            }
+            bad_params(r, params.invalid_fields())
+                .then(|| Model::TwoLinkArm(TwoLinkArm::new(params.clone())))
+        }
+        ModelSpec::Auv { params } => {
+            if m != 6 {
+                r.error(
+                    format!("{field}.kind"),
+                    format!("the AUV has 6 degrees of freedom but the scenario's dim is {m}"),
+                    "set dim = 6, or use kind = \"double_integrator\"",
+                );
+                return None;
+            }
+            if !bad_params(r, params.invalid_fields()) {
+                return None;
+            }
+            match Auv::new(params.clone()) {
+                Ok(a) => Some(Model::Auv(a)),
+                Err(e) => {
+                    r.error(
+                        format!("{field}.params"),
+                        format!("{e}"),
+                        "check the masses, inertias and added masses",
+                    );
+                    None
+                }
+            }
+        }
+    }
+}
+
+/// Check gains; on success the controller's form of them.
+pub fn check_gains(r: &mut Report, field: &str, g: &GainSpec, m: usize) -> Option<FollowerGains> {
+    let before = r.errors.len();
+    let ks = g.k_s.to_dense(m);
+    match &ks {
+        None => r.error(
+            format!("{field}.k_s"),
+            format!("does not have the shape of an {m}×{m} matrix"),
+            format!("give one number, {m} diagonal entries, or {m} rows of {m}"),
+        ),
+        Some(k) if !all_finite(k) => r.error(
+            format!("{field}.k_s"),
+            "contains a non-finite number",
+            "use finite gains",
+        ),
+        Some(k) => {
+            // xᵀ k_s x > 0 for all x ⇔ the symmetric part is positive definite.
+            let sym = nalgebra::DMatrix::from_fn(m, m, |a, b| 0.5 * (k[a * m + b] + k[b * m + a]));
+            if sym.cholesky().is_none() {
+                r.error(
+                    format!("{field}.k_s"),
+                    "is not positive definite",
+                    "use positive diagonal entries (and small enough off-diagonal ones)",
+                );
+            }
+        }
+    }
+    let chi = match g.chi.to_diagonal(m) {
+        None => {
+            r.error(
+                format!("{field}.chi"),
+                format!("must be a diagonal {m}×{m} matrix"),
+                format!("give one number or {m} diagonal entries"),
+            );
+            None
+        }
+        Some(c) if !c.iter().all(|x| x.is_finite() && *x > 0.0) => {
+            r.error(
+                format!("{field}.chi"),
+                "has an entry that is not positive and finite (χ must be positive definite)",
+                "use positive entries",
+            );
+            None
+        }
+        Some(c) => Some(c),
+    };
+    for (name, v) in [("alpha1", g.alpha1), ("alpha2", g.alpha2)] {
+        if !(v.is_finite() && v > 0.0) {
+            r.error(
+                format!("{field}.{name}"),
+                format!("is {v}; it must be positive"),
+                "use a positive gain (the paper's Theorem 1 asks for > 0.5)",
+            );
+        }
+    }
+    if r.errors.len() != before {
+        return None;
+    }
+    Some(FollowerGains::new(&ks?, &chi?, g.alpha1, g.alpha2))
+}
+
+fn compile_edges(
+    r: &mut Report,
+    s: &Scenario,
+    names: &HashMap<String, (bool, usize)>,
+) -> (Vec<FollowerEdge>, Vec<LeaderEdge>) {
+    compile_edge_list(r, &s.edges, names)
+}
+
+/// Check an edge list against node names; returns follower and leader edges.
+pub fn compile_edge_list(
+    r: &mut Report,
+    edges: &[EdgeSpec],
+    names: &HashMap<String, (bool, usize)>,
+) -> (Vec<FollowerEdge>, Vec<LeaderEdge>) {
+    // Key: (is_leader_edge, a, b) with a < b for follower edges; value: (weight, first edge index).
+    let mut seen: BTreeMap<(bool, usize, usize), (f64, usize)> = BTreeMap::new();
+    let (mut fe, mut le) = (Vec::new(), Vec::new());
+    for (k, e) in edges.iter().enumerate() {
+        let field = format!("edges[{k}]");
+        let from = names.get(&e.from);
+        let to = names.get(&e.to);
+        for (end, name, node) in [("from", &e.from, from), ("to", &e.to, to)] {
+            if node.is_none() {
+                let mut known: Vec<&String> = names.keys().collect();
+                known.sort();
+                let known: Vec<&str> = known.iter().map(|s| s.as_str()).collect();
+                r.error(
+                    format!("{field}.{end}"),
+                    format!("\"{name}\" is not a leader or follower"),
+                    format!("use one of: {}", known.join(", ")),
+                );
+            }
+        }
+        let (Some(&a), Some(&b)) = (from, to) else {
+            continue;
+        };
+        if !(e.weight.is_finite() && e.weight > 0.0) {
+            r.error(
+                format!("{field}.weight"),
+                format!("is {}; edge weights must be positive and finite", e.weight),
+                "use a positive weight such as 1",
+            );
+            continue;
+        }
+        let key = match (a, b) {
+            _ if e.from == e.to => {
+                r.error(
+                    &field,
+                    format!("is a self loop on \"{}\"", e.from),
+                    "connect two different nodes",
+                );
+                continue;
+            }
+            ((true, _), (true, _)) => {
+                r.error(
+                    &field,
+                    format!(
+                        "connects two leaders (\"{}\", \"{}\"); leaders only transmit to followers",
+                        e.from, e.to
+                    ),
+                    "connect a leader to a follower, or two followers",
+                );
+                continue;
+            }
+            ((true, l), (false, i)) | ((false, i), (true, l)) => (true, l, i),
+            ((false, i), (false, j)) => (false, i.min(j), i.max(j)),
+        };
+        match seen.get(&key) {
+            Some(&(w, first)) if w != e.weight => {
+                r.error(
+                    &field,
+                    format!(
+                        "repeats edges[{first}] ({} – {}) with a different weight ({} vs {w})",
+                        e.from, e.to, e.weight
+                    ),
+                    "give each edge once",
+                );
+            }
+            Some(&(_, first)) => r.warn(
+                &field,
+                format!("repeats edges[{first}] ({} – {})", e.from, e.to),
+                "remove the duplicate",
+            ),
+            None => {
+                seen.insert(key, (e.weight, k));
+                if key.0 {
+                    le.push((key.1, key.2, e.weight));
+                } else {
+                    fe.push((key.1, key.2, e.weight));
+                }
+            }
+        }
+    }
+    (fe, le)
+}
+
+/// Node names of a scenario → (is_leader, index).
+pub fn node_names(s: &Scenario) -> HashMap<String, (bool, usize)> {
+    check_names(s, &mut Report::default())
+}
+
+/// Assumption 5 (error) and the connected-follower-graph assumption of the conclusion (warning).
+pub fn check_assumption5(r: &mut Report, s: &Scenario, topology: &Topology) {
+    let name = |i: usize| {
+        s.followers
+            .get(i)
+            .map_or_else(|| format!("#{i}"), |f| f.name.clone())
+    };
+    let unreachable = topology.unreachable_followers();
+    if !unreachable.is_empty() {
+        let list: Vec<String> = unreachable.iter().map(|&i| name(i)).collect();
+        r.error(
+            "edges",
+            format!(
+                "Assumption 5 fails: no leader has a path to {}",
+                list.join(", ")
+            ),
+            "add an edge from a leader, or from a follower that a leader reaches, to each of them",
+        );
+    }
+    let comps = topology.follower_components();
+    if comps.len() > 1 && unreachable.is_empty() {
+        let parts: Vec<String> = comps
+            .iter()
+            .map(|c| {
+                format!(
+                    "{{{}}}",
+                    c.iter().map(|&i| name(i)).collect::<Vec<_>>().join(", ")
+                )
+            })
+            .collect();
+        r.warn("edges", format!("the follower graph is disconnected ({}); each part reaches a leader, so Assumption 5 holds, but the paper's conclusion assumes a connected follower graph", parts.join(" ")), "add follower–follower edges between the parts");
+    }
+}

@@ -1,0 +1,192 @@
+//! The CLI contract of the README: files written, summary.json and check --json fields, exit codes.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_containment"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("containment-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `run` writes trajectory.csv (header naming every column), summary.json with the contract's
+/// fields, and the four figures, and exits 0.
+#[test]
+fn run_writes_all_outputs() {
+    let out = tmp("run");
+    let st = bin()
+        .args(["run", "paper", "--out"])
+        .arg(&out)
+        .args(["--t-end", "1.5", "--seed", "9"])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for col in [
+        "t_secs",
+        "L1_x",
+        "L4_yaw",
+        "F1_x",
+        "F5_yaw_dot",
+        "F3_e1_pitch",
+        "F2_hull_distance_position",
+        "F2_hull_distance_configuration",
+        "F4_force_norm",
+        "F4_moment_norm",
+        "e1_norm",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 151, "1.5 s at 10 ms plus t = 0");
+    assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "t_end_secs",
+        "dt_secs",
+        "steps",
+        "seed",
+        "final_e1_norm",
+        "containment_time_secs",
+        "warnings",
+        "wall_secs",
+        "followers",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["steps"], 1500);
+    assert_eq!(summary["seed"], 9);
+    let f = &summary["followers"][0];
+    for key in [
+        "name",
+        "final_q",
+        "final_hull_distance_position",
+        "final_hull_distance_configuration",
+        "max_force_norm",
+        "max_moment_norm",
+    ] {
+        assert!(f.get(key).is_some(), "follower summary lacks {key}");
+    }
+    for fig in [
+        "fig2_top.svg",
+        "fig3_front.svg",
+        "fig4_errors.svg",
+        "fig5_effort.svg",
+    ] {
+        assert!(out.join(fig).exists(), "{fig} missing");
+    }
+}
+
+/// `check --json` reports validity, L_B's eigenvalues, W and the gain conditions; the paper's gains break (17).
+#[test]
+fn check_json_has_the_contract_fields() {
+    let st = bin().args(["check", "paper", "--json"]).output().unwrap();
+    assert!(st.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    assert_eq!(v["valid"], true);
+    assert_eq!(v["lb_eigenvalues"].as_array().unwrap().len(), 5);
+    assert_eq!(v["equilibrium_weights"].as_array().unwrap().len(), 5);
+    assert_eq!(v["equilibrium_weights"][0].as_array().unwrap().len(), 4);
+    assert_eq!(v["gain_conditions"][0]["alpha1_ok"], false);
+    assert!(v["errors"].as_array().unwrap().is_empty());
+    assert!(!v["warnings"].as_array().unwrap().is_empty());
+}
+
+/// Invalid input exits 2 with the field named on stderr, writes nothing and does not panic.
+#[test]
+fn invalid_input_exits_2() {
+    let dir = tmp("bad");
+    let file = dir.join("bad.toml");
+    let text = std::process::Command::new(env!("CARGO_BIN_EXE_containment"))
+        .args(["export", "demo-2d"])
+        .output()
+        .unwrap()
+        .stdout;
+    let text = String::from_utf8(text)
+        .unwrap()
+        .replacen("alpha1 = 1.0", "alpha1 = -1.0", 1);
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let st = bin()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(err.contains("controller.gains.alpha1"), "{err}");
+    assert!(!err.contains("panicked"));
+    assert!(!out.join("summary.json").exists());
+    std::fs::write(&file, "this is = not [toml").unwrap();
+    let st = bin().arg("check").arg(&file).output().unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    let st = bin()
+        .args(["run", "no-such-preset", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("paper"));
+    let st = bin()
+        .args(["run", "paper", "--dt=-1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(st.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&st.stderr).contains("integration.dt_secs"));
+}
+
+/// A run that diverges exits 3, and its summary says it did not complete.
+#[test]
+fn diverged_run_exits_3() {
+    let out = tmp("diverge");
+    let st = bin()
+        .args(["run", "paper-double", "--dt", "0.5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        st.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert!(String::from_utf8_lossy(&st.stderr).contains("diverged"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["completed"], false);
+}
+
+/// `presets` lists every preset and `export` prints a file that `check` accepts.
+#[test]
+fn presets_and_export() {
+    let st = bin().arg("presets").output().unwrap();
+    let text = String::from_utf8_lossy(&st.stdout);
+    for p in ["paper", "paper-double", "arms", "demo-2d"] {
+        assert!(text.lines().any(|l| l.starts_with(p)), "{p} not listed");
+    }
+    let dir = tmp("export");
+    let exported = bin().args(["export", "arms"]).output().unwrap().stdout;
+    std::fs::write(dir.join("arms.toml"), exported).unwrap();
+    assert!(
+        bin()
+            .arg("check")
+            .arg(dir.join("arms.toml"))
+            .status()
+            .unwrap()
+            .success()
+    );
+}

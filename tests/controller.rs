@@ -1,0 +1,169 @@
+//! The controller of eqs. (8)–(9): one-hop, model-free, and equal to the paper's stacked form.
+
+use containment::sim::controller::{self, ControllerSignals, FollowerGains, NetworkState, sgn};
+use containment::sim::graph::Topology;
+use nalgebra::{DMatrix, DVector};
+
+/// A path F0–F1–…–F7 with leader L0 → F0 and L1 → F7, m = 2.
+fn path() -> Topology {
+    let fe: Vec<_> = (0..7).map(|i| (i, i + 1, 1.0 + 0.1 * i as f64)).collect();
+    Topology::new(2, 8, &fe, &[(0, 0, 1.0), (1, 7, 2.0)])
+}
+
+fn gains(n: usize) -> Vec<FollowerGains> {
+    (0..n)
+        .map(|i| {
+            FollowerGains::new(
+                &[3.0 + i as f64, 0.5, 0.5, 2.0],
+                &[0.7, 0.3 + 0.1 * i as f64],
+                0.4,
+                0.9,
+            )
+        })
+        .collect()
+}
+
+struct State {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    nu: Vec<f64>,
+    lq: Vec<f64>,
+    lqd: Vec<f64>,
+}
+
+fn state() -> State {
+    let f = |k: usize, a: f64| {
+        (0..k)
+            .map(|j| a * ((j * 7 + 3) % 11) as f64 - 2.0)
+            .collect::<Vec<f64>>()
+    };
+    State {
+        q: f(16, 0.31),
+        qd: f(16, 0.17),
+        nu: f(16, 0.05),
+        lq: f(4, 0.9),
+        lqd: f(4, 0.2),
+    }
+}
+
+fn eval(t: &Topology, g: &[FollowerGains], s: &State) -> ControllerSignals {
+    let mut out = ControllerSignals::new(8, 2);
+    let x = NetworkState {
+        dim: 2,
+        q: &s.q,
+        qd: &s.qd,
+        nu: &s.nu,
+        leader_q: &s.lq,
+        leader_qd: &s.lqd,
+    };
+    controller::evaluate(t, g, &x, &mut out);
+    out
+}
+
+/// One hop: follower 0's τ depends on its neighbour F1's state (and, through F1's transmitted e2,
+/// on F2), but not on followers three or more hops away.
+#[test]
+fn controller_is_one_hop() {
+    let (t, g) = (path(), gains(8));
+    let base = eval(&t, &g, &state());
+    let tau0 = base.tau[0..2].to_vec();
+    for far in 3..8 {
+        let mut s = state();
+        s.q[far * 2] += 10.0;
+        s.qd[far * 2 + 1] -= 5.0;
+        s.nu[far * 2] += 3.0;
+        let out = eval(&t, &g, &s);
+        assert_eq!(
+            out.tau[0..2],
+            tau0[..],
+            "τ_F0 changed when F{far} (≥ 3 hops away) moved"
+        );
+        assert_eq!(
+            out.nu_dot[0..2],
+            base.nu_dot[0..2],
+            "ν̇_F0 changed when F{far} moved"
+        );
+    }
+    // A neighbour's state does matter.
+    let mut s = state();
+    s.q[2] += 1.0;
+    assert_ne!(eval(&t, &g, &s).tau[0..2], tau0[..]);
+    // The leader that is not linked to F0 (L1 → F7) does not matter.
+    let mut s = state();
+    s.lq[2] += 4.0;
+    assert_eq!(eval(&t, &g, &s).tau[0..2], tau0[..]);
+}
+
+/// The per-follower law equals the paper's stacked form τ = −(L_B⊗I)(K_s+I)E2 + ν and
+/// ν̇ = −(L_B⊗I)((K_s+I)Λ2E2 + β Sgn(E2)), with E1 = (L_B⊗I)Q_F + (L_L⊗I)Q_L.
+#[test]
+fn controller_matches_stacked_form() {
+    let (t, g, s) = (path(), gains(8), state());
+    let out = eval(&t, &g, &s);
+    let (m, n) = (2, 8);
+    let kron = |a: &DMatrix<f64>| a.kronecker(&DMatrix::<f64>::identity(m, m));
+    let lb = kron(&t.lb_dense());
+    let ll = kron(&t.ll_dense());
+    let e1 = &lb * DVector::from_vec(s.q.clone()) + &ll * DVector::from_vec(s.lq.clone());
+    let e1d = &lb * DVector::from_vec(s.qd.clone()) + &ll * DVector::from_vec(s.lqd.clone());
+    let mut k = DMatrix::zeros(n * m, n * m);
+    let mut a1 = DMatrix::zeros(n * m, n * m);
+    let mut a2 = DMatrix::zeros(n * m, n * m);
+    let mut beta = DMatrix::zeros(n * m, n * m);
+    for i in 0..n {
+        for r in 0..m {
+            for c in 0..m {
+                k[(i * m + r, i * m + c)] = g[i].ks_plus_identity[r * m + c];
+            }
+            a1[(i * m + r, i * m + r)] = g[i].alpha1;
+            a2[(i * m + r, i * m + r)] = g[i].alpha2;
+            beta[(i * m + r, i * m + r)] = g[i].chi[r];
+        }
+    }
+    let e2 = &e1d + &a1 * &e1;
+    let tau = -(&lb * &k * &e2) + DVector::from_vec(s.nu.clone());
+    let sg = e2.map(sgn);
+    let nud = -(&lb * (&k * &a2 * &e2 + &beta * sg));
+    let close = |a: &[f64], b: &DVector<f64>| {
+        a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| (x - y).abs() <= 1e-10 * (1.0 + y.abs()))
+    };
+    assert!(close(&out.e1, &e1));
+    assert!(close(&out.e2, &e2));
+    assert!(close(&out.tau, &tau), "τ differs from the stacked form");
+    assert!(close(&out.nu_dot, &nud), "ν̇ differs from the stacked form");
+}
+
+/// Sgn(0) = 0 (model-notes §2), so a follower at rest on its equilibrium gets no sign kick.
+#[test]
+fn sign_of_zero_is_zero() {
+    assert_eq!(sgn(0.0), 0.0);
+    assert_eq!(sgn(-0.0), 0.0);
+    assert_eq!(sgn(1e-300), 1.0);
+    assert_eq!(sgn(-2.0), -1.0);
+}
+
+/// Model-free: the controller module's source never names a model or the disturbance.
+#[test]
+fn controller_source_reads_no_model() {
+    let src = include_str!("../src/sim/controller.rs");
+    let code: String = src
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    for forbidden in [
+        "models",
+        "Model",
+        "disturbance",
+        "Disturbance",
+        "el_terms",
+        "acceleration",
+    ] {
+        assert!(
+            !code.contains(forbidden),
+            "controller.rs mentions {forbidden}"
+        );
+    }
+}
