@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# Builds the web bundle into dist/: cargo (wasm32) → wasm-bindgen → wasm-opt (release) → index.html + loader.
+#
+#   scripts/build-web.sh [--release|--dev]     (default --release)
+#
+# Env: WASM_OPT=0 skips wasm-opt (it takes about 2 min); DIST=dir changes the output folder (default dist/);
+#      CARGO_TARGET_DIR is respected.
+# Installs what it lacks, idempotently and only from the registries: the wasm32 target (rustup), wasm-bindgen-cli
+# at exactly the version in Cargo.lock (crates.io, ~6 min once), and wasm-opt from npm binaryen (web/package-lock.json).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+MODE=release
+for arg in "$@"; do
+    case "$arg" in
+        --release) MODE=release ;;
+        --dev) MODE=dev ;;
+        -h | --help) sed -n '2,9p' "$0"; exit 0 ;;
+        *) echo "build-web: unknown argument '$arg' (use --release or --dev)" >&2; exit 2 ;;
+    esac
+done
+
+DIST="${DIST:-$ROOT/dist}"
+TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
+# cargo install puts wasm-bindgen here; make sure a fresh shell finds it.
+export PATH="${CARGO_HOME:-$HOME/.cargo}/bin:$PATH"
+
+say() { echo "build-web: $*"; }
+die() { echo "build-web: error: $*" >&2; exit 1; }
+
+# --- tools -------------------------------------------------------------------------------------------------
+command -v cargo >/dev/null || die "cargo not found (install Rust with rustup)"
+if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
+    say "adding the wasm32-unknown-unknown target"
+    rustup target add wasm32-unknown-unknown
+fi
+
+# The CLI must be exactly the wasm-bindgen crate version the build links, or the glue it emits does not match.
+WB_VERSION="$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)"
+[ -n "$WB_VERSION" ] || die "could not read the wasm-bindgen version from Cargo.lock"
+if [ "$(wasm-bindgen --version 2>/dev/null || true)" != "wasm-bindgen $WB_VERSION" ]; then
+    say "installing wasm-bindgen-cli $WB_VERSION (takes about 6 minutes, once)"
+    # No --locked: one of its locked dependencies is missing from the registry; unlocked it resolves and builds.
+    cargo install wasm-bindgen-cli --version "$WB_VERSION"
+fi
+
+RUN_WASM_OPT=0
+if [ "$MODE" = release ] && [ "${WASM_OPT:-1}" != 0 ]; then
+    RUN_WASM_OPT=1
+    WASM_OPT_BIN="$ROOT/web/node_modules/.bin/wasm-opt"
+    if [ ! -x "$WASM_OPT_BIN" ]; then
+        command -v npm >/dev/null || die "npm not found: install Node.js (apt-get install nodejs npm) or set WASM_OPT=0"
+        say "installing npm binaryen (wasm-opt) and playwright-core into web/node_modules"
+        # Never Debian's binaryen: its wasm-opt 108 produces output that throws at start-up.
+        (cd web && npm ci --no-audit --no-fund)
+    fi
+    "$WASM_OPT_BIN" --version | grep -q "version 132" || die "web/node_modules has $("$WASM_OPT_BIN" --version), expected 132"
+fi
+
+# --- build -------------------------------------------------------------------------------------------------
+if [ "$MODE" = release ]; then
+    PROFILE_DIR=release
+    CARGO_PROFILE=(--release)
+else
+    PROFILE_DIR=debug
+    CARGO_PROFILE=()
+fi
+say "cargo build ($MODE, wasm32-unknown-unknown)"
+cargo build "${CARGO_PROFILE[@]}" --target wasm32-unknown-unknown --bin containment
+WASM_IN="$TARGET_DIR/wasm32-unknown-unknown/$PROFILE_DIR/containment.wasm"
+[ -f "$WASM_IN" ] || die "cargo did not produce $WASM_IN"
+
+mkdir -p "$DIST"
+rm -f "$DIST/containment.js" "$DIST/containment_bg.wasm" "$DIST/index.html" "$DIST/loader.js"
+
+say "wasm-bindgen → $DIST"
+wasm-bindgen --target web --no-typescript --out-name containment --out-dir "$DIST" "$WASM_IN"
+WASM_OUT="$DIST/containment_bg.wasm"
+BINDGEN_BYTES="$(stat -c %s "$WASM_OUT")"
+
+if [ "$RUN_WASM_OPT" = 1 ]; then
+    say "wasm-opt -Oz (about 2 minutes; WASM_OPT=0 skips it)"
+    "$WASM_OPT_BIN" -Oz "$WASM_OUT" -o "$WASM_OUT.opt"
+    mv "$WASM_OUT.opt" "$WASM_OUT"
+fi
+
+# index.html is written for trunk; here its data-trunk link becomes our own module loader.
+LOADER_TAG='<script type="module" src="./loader.js"></script>'
+sed -E "s#<link data-trunk rel=\"rust\"[^>]*/>#$LOADER_TAG#" index.html >"$DIST/index.html"
+grep -qF "$LOADER_TAG" "$DIST/index.html" || die "index.html has no <link data-trunk rel=\"rust\" ... /> to replace"
+cp web/loader.js "$DIST/loader.js"
+if [ -d assets ]; then
+    mkdir -p "$DIST/assets"
+    cp -r assets/. "$DIST/assets/"
+fi
+
+RAW_BYTES="$(stat -c %s "$WASM_OUT")"
+GZ_BYTES="$(gzip -9 -c "$WASM_OUT" | wc -c)"
+mib() { awk -v b="$1" 'BEGIN { printf "%.2f MiB", b / 1048576 }'; }
+say "done: $DIST ($MODE)"
+say "wasm after wasm-bindgen: $BINDGEN_BYTES bytes ($(mib "$BINDGEN_BYTES"))"
+say "wasm shipped:            $RAW_BYTES bytes ($(mib "$RAW_BYTES")), gzip -9: $GZ_BYTES bytes ($(mib "$GZ_BYTES"))"

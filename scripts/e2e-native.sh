@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# Native end-to-end smoke test: runs the app (target/release/containment, no subcommand) under a fresh Xvfb display
+# for a few seconds, takes a screenshot of the screen, and checks the app is still alive and the picture is not blank.
+#
+#   scripts/e2e-native.sh        (E2E_OUT=dir, default target/e2e; NATIVE_SECS=8 how long to run;
+#                                 WGPU_BACKEND=gl to use GL on llvmpipe instead of Vulkan on lavapipe)
+#
+# Rendering is software (Mesa lavapipe or llvmpipe): no GPU needed.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
+OUT="${E2E_OUT:-$TARGET_DIR/e2e}"
+SECS="${NATIVE_SECS:-8}"
+BIN="$TARGET_DIR/release/containment"
+SHOT="$OUT/native.png"
+APP_LOG="$OUT/native.log"
+MIN_COLOURS=32
+
+say() { echo "e2e-native: $*"; }
+die() { echo "e2e-native: error: $*" >&2; exit 1; }
+
+"$ROOT/scripts/install-system-deps.sh"
+say "cargo build --release --bin containment"
+cargo build --release --bin containment
+[ -x "$BIN" ] || die "no binary at $BIN"
+mkdir -p "$OUT"
+rm -f "$SHOT"
+
+# --- a display nobody else uses --------------------------------------------------------------------------------
+DISPLAY_NUM=""
+for n in $(seq 99 199); do
+    if [ ! -e "/tmp/.X$n-lock" ] && [ ! -e "/tmp/.X11-unix/X$n" ]; then
+        DISPLAY_NUM=$n
+        break
+    fi
+done
+[ -n "$DISPLAY_NUM" ] || die "no free X display between :99 and :199"
+Xvfb ":$DISPLAY_NUM" -screen 0 1280x800x24 -nolisten tcp >"$OUT/xvfb.log" 2>&1 &
+XVFB_PID=$!
+APP_PID=""
+XDG_TMP=""
+cleanup() {
+    if [ -n "$APP_PID" ]; then kill "$APP_PID" 2>/dev/null || true; wait "$APP_PID" 2>/dev/null || true; fi
+    kill "$XVFB_PID" 2>/dev/null || true
+    wait "$XVFB_PID" 2>/dev/null || true
+    if [ -n "$XDG_TMP" ]; then rm -rf "$XDG_TMP"; fi
+}
+trap cleanup EXIT
+export DISPLAY=":$DISPLAY_NUM"
+# winit/wgpu look for a runtime dir (Wayland socket, shader caches); a headless shell often has none.
+if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -d "$XDG_RUNTIME_DIR" ]; then
+    XDG_TMP="$(mktemp -d -t e2e-native-xdg.XXXXXX)"
+    chmod 700 "$XDG_TMP"
+    export XDG_RUNTIME_DIR="$XDG_TMP"
+fi
+for _ in $(seq 1 50); do
+    xdpyinfo >/dev/null 2>&1 && break
+    kill -0 "$XVFB_PID" 2>/dev/null || die "Xvfb exited; see $OUT/xvfb.log"
+    sleep 0.1
+done
+xdpyinfo >/dev/null 2>&1 || die "Xvfb on $DISPLAY does not answer; see $OUT/xvfb.log"
+say "Xvfb on $DISPLAY (1280x800x24)"
+
+# --- the app -----------------------------------------------------------------------------------------------------
+# CONTAINMENT_STATUS_FILE: if the app supports it, it writes its status JSON there (read below for fps/rtf).
+STATUS_FILE="$OUT/native-status.json"
+rm -f "$STATUS_FILE"
+CONTAINMENT_STATUS_FILE="$STATUS_FILE" "$BIN" >"$APP_LOG" 2>&1 &
+APP_PID=$!
+say "started $BIN (pid $APP_PID), running ${SECS} s"
+# No window manager: fill the screen with the app's window once it is mapped, so the screenshot shows a full UI.
+WIN=""
+for _ in $(seq 1 100); do
+    kill -0 "$APP_PID" 2>/dev/null || break
+    WIN="$(xdotool search --pid "$APP_PID" 2>/dev/null | tail -n 1 || true)"
+    [ -n "$WIN" ] && break
+    sleep 0.1
+done
+if [ -n "$WIN" ]; then
+    xdotool windowmove "$WIN" 0 0 windowsize "$WIN" 1280 800 || say "could not resize the window (kept its own size)"
+fi
+sleep "$SECS"
+
+if ! kill -0 "$APP_PID" 2>/dev/null; then
+    wait "$APP_PID" && rc=0 || rc=$?
+    APP_PID=""
+    tail -n 30 "$APP_LOG" >&2
+    die "the app exited (code $rc) within ${SECS} s; log: $APP_LOG"
+fi
+[ -n "$WIN" ] || die "the app is running but mapped no window on $DISPLAY; log: $APP_LOG"
+
+import -window root "$SHOT"
+COLOURS="$(identify -format %k "$SHOT")"
+say "screenshot $SHOT: $COLOURS distinct colours"
+[ "$COLOURS" -ge "$MIN_COLOURS" ] || die "the screenshot looks blank ($COLOURS colours < $MIN_COLOURS): $SHOT"
+
+# Still alive after the screenshot?
+kill -0 "$APP_PID" 2>/dev/null || die "the app died while being screenshot; log: $APP_LOG"
+if [ -s "$STATUS_FILE" ]; then
+    say "app status: $(tr -d '\n' <"$STATUS_FILE")"
+fi
+if grep -qiE "panicked|\berror\b" "$APP_LOG"; then
+    say "note: the app log mentions errors:"
+    grep -iE "panicked|\berror\b" "$APP_LOG" | head -n 10
+fi
+say "PASS (software rendering: Mesa ${WGPU_BACKEND:-vulkan (lavapipe)} under Xvfb); screenshot: $SHOT"

@@ -1,0 +1,1034 @@
+//! The interactive visualiser: an eframe app, native and in the browser.
+//!
+//! [`ContainmentApp`] owns one [`Run`] and drives it at a fixed dt ([`stepper`]); each frame it
+//! builds a plain [`scene::Scene3d`] ([`build`]) for the 3D view, and draws the run controls, the
+//! live gain panel ([`gains`]), the graph editor ([`topology`]), the plots ([`plots`]) and the
+//! history scrubber. Colours come from [`theme`]. Files go through [`files`]. The UI is a
+//! function of `&mut self` and an `egui::Ui` ([`ContainmentApp::ui_root`]), so headless tests
+//! drive exactly what a window shows.
+
+pub mod build;
+pub mod files;
+pub mod gains;
+pub mod plots;
+pub mod scene;
+pub mod stepper;
+pub mod theme;
+pub mod topology;
+pub mod view3d;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+
+/// Start the web app on the page's canvas (see [`web`]).
+#[cfg(target_arch = "wasm32")]
+pub use web::start as start_web;
+
+use crate::export;
+use crate::sim::check::{self, CheckReport};
+use crate::sim::{Run, Scenario, presets};
+use build::Instant3d;
+use egui::{Color32, RichText};
+use files::{FileEvent, Files};
+use plots::PlotSettings;
+use serde::{Deserialize, Serialize};
+use stepper::{Speed, Stepper};
+use topology::TopologyEditor;
+use view3d::View3d;
+
+/// History budget of the app's run [bytes]: the core's default natively, less in a browser tab.
+#[cfg(not(target_arch = "wasm32"))]
+pub const HISTORY_BYTES: usize = crate::sim::run::DEFAULT_HISTORY_BYTES;
+/// History budget of the app's run [bytes]: the core's default natively, less in a browser tab.
+#[cfg(target_arch = "wasm32")]
+pub const HISTORY_BYTES: usize = 64 << 20;
+
+/// Followers above which L_B's eigenvalues (a dense O(F³) solve) are not computed in the UI.
+pub const EIGEN_UI_LIMIT: usize = 500;
+/// Followers drawn in the plots by default.
+const DEFAULT_PLOTTED: usize = 10;
+/// Step sizes offered [s].
+const DT_CHOICES: [f64; 7] = [0.0001, 0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01];
+
+/// UI settings kept between sessions (eframe persistence).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default)]
+pub struct UiSettings {
+    /// Dark theme.
+    pub dark: bool,
+    /// Simulation speed.
+    pub speed: Speed,
+    /// Plot tab, window and hull-distance kind.
+    pub plots: PlotSettings,
+    /// Left panel shown.
+    pub side_panel: bool,
+    /// The 3D view's camera and toggles.
+    pub view3d: View3d,
+    /// The side panel's tab.
+    pub side_tab: SideTab,
+}
+
+/// Tabs of the side panel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SideTab {
+    /// Live gains and Theorem 1's conditions.
+    Gains,
+    /// The graph editor, L_B's eigenvalues and W.
+    Topology,
+    /// Description, assumed statements and the paper's assumptions.
+    Scenario,
+}
+
+impl Default for UiSettings {
+    fn default() -> Self {
+        Self {
+            dark: true,
+            speed: Speed::Factor(1.0),
+            plots: PlotSettings::default(),
+            side_panel: true,
+            view3d: View3d::default(),
+            side_tab: SideTab::Gains,
+        }
+    }
+}
+
+/// What the app shows the outside world (the web page's end-to-end test, headless tests).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AppStatus {
+    /// Simulated time of the running simulation [s].
+    pub sim_time_secs: f64,
+    /// Whether the simulation is advancing.
+    pub playing: bool,
+    /// Achieved simulated seconds per real second (smoothed over about 1 s).
+    pub real_time_factor: f64,
+    /// Frames per second (smoothed).
+    pub fps: f64,
+    /// Number of followers F.
+    pub followers: usize,
+    /// Number of leaders L.
+    pub leaders: usize,
+    /// Name of the running scenario.
+    pub scenario: String,
+    /// Steps taken since t = 0.
+    pub step_index: u64,
+    /// Speed setting, e.g. "1×" or "max".
+    pub speed: String,
+    /// The simulation cannot keep up with the asked speed.
+    pub behind: bool,
+    /// The time being looked at when scrubbing the history.
+    pub scrubbed_time_secs: Option<f64>,
+    /// The last error shown (bad file, diverged run, refused edit), if any.
+    pub last_error: Option<String>,
+    /// FNV-1a (64-bit) over the bit patterns of the state `[Q_F, Q̇_F, ν]`, as 16 hex digits.
+    pub digest: String,
+}
+
+/// FNV-1a over the little-endian bit patterns of `values`.
+pub fn state_digest(values: &[f64]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// The eframe application.
+pub struct ContainmentApp {
+    run: Run,
+    /// The scenario as loaded (before live edits), for "reload".
+    original: Scenario,
+    /// Where the scenario came from ("preset paper", a file name).
+    source: String,
+    settings: UiSettings,
+    stepper: Stepper,
+    playing: bool,
+    /// The history instant being looked at; `None`: live.
+    scrub: Option<f64>,
+    topo: TopologyEditor,
+    gain_target: gains::Target,
+    gain_error: Option<String>,
+    check: Option<CheckReport>,
+    check_dirty: bool,
+    plot_followers: Vec<usize>,
+    /// The error banner (a bad file, a diverged run).
+    error: Option<String>,
+    /// A short informational message (saved, loaded).
+    notice: Option<String>,
+    files: Files,
+    fps: f64,
+    applied_theme: Option<bool>,
+}
+
+impl ContainmentApp {
+    /// Create the app (called once by eframe): restores the UI settings, sets up the 3D view's
+    /// GPU resources when there is a wgpu render state, and starts the `paper` preset running.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let settings: UiSettings = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+            .unwrap_or_default();
+        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+            view3d::install(rs, 1);
+        }
+        let mut app = Self::new_headless();
+        app.settings = settings;
+        theme::install_fonts(&cc.egui_ctx);
+        theme::apply(&cc.egui_ctx, app.settings.dark);
+        app.applied_theme = Some(app.settings.dark);
+        app
+    }
+
+    /// The app without an eframe creation context (tests, tools): default settings, the `paper`
+    /// preset, playing.
+    pub fn new_headless() -> Self {
+        // The presets are built in and covered by tests; fall back along the menu just in case.
+        let (scenario, run) = presets::PRESETS
+            .iter()
+            .find_map(|p| {
+                let s = (p.build)();
+                Run::new(&s, HISTORY_BYTES).ok().map(|r| (s, r))
+            })
+            .unwrap_or_else(|| unreachable!("no built-in preset is a valid scenario"));
+        Self::with_run(scenario, run, "preset paper".into())
+    }
+
+    /// The app running `scenario` (paused or not as [`Self::new_headless`]); the report says why
+    /// an invalid scenario was refused.
+    pub fn from_scenario(scenario: Scenario) -> Result<Self, crate::sim::Report> {
+        let run = Run::new(&scenario, HISTORY_BYTES)?;
+        let source = format!("scenario {}", scenario.name);
+        Ok(Self::with_run(scenario, run, source))
+    }
+
+    fn with_run(scenario: Scenario, run: Run, source: String) -> Self {
+        let nf = run.sim().num_followers();
+        Self {
+            topo: TopologyEditor::new(&run),
+            run,
+            original: scenario,
+            source,
+            settings: UiSettings::default(),
+            stepper: Stepper::default(),
+            playing: true,
+            scrub: None,
+            gain_target: None,
+            gain_error: None,
+            check: None,
+            check_dirty: true,
+            plot_followers: (0..nf.min(DEFAULT_PLOTTED)).collect(),
+            error: None,
+            notice: None,
+            files: Files::default(),
+            fps: 0.0,
+            applied_theme: None,
+        }
+    }
+
+    /// The run being shown.
+    pub fn run(&self) -> &Run {
+        &self.run
+    }
+
+    /// The run, mutably (tests; edits should go through the panels).
+    pub fn run_mut(&mut self) -> &mut Run {
+        &mut self.run
+    }
+
+    /// The graph editor (its pending edge list and the last edit's status).
+    pub fn topology_editor(&self) -> &TopologyEditor {
+        &self.topo
+    }
+
+    /// Whether the simulation is advancing.
+    pub fn playing(&self) -> bool {
+        self.playing
+    }
+
+    /// Play or pause.
+    pub fn set_playing(&mut self, playing: bool) {
+        self.playing = playing;
+        self.stepper.clear_debt();
+    }
+
+    /// The error banner's text, if one is shown.
+    pub fn error_text(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// The persisted UI settings.
+    pub fn settings(&self) -> &UiSettings {
+        &self.settings
+    }
+
+    /// The persisted UI settings, mutably.
+    pub fn settings_mut(&mut self) -> &mut UiSettings {
+        &mut self.settings
+    }
+
+    /// A snapshot of the app's state for tests and the web page.
+    pub fn status(&self) -> AppStatus {
+        let sim = self.run.sim();
+        AppStatus {
+            sim_time_secs: sim.time_secs(),
+            playing: self.playing,
+            real_time_factor: self.stepper.real_time_factor(),
+            fps: self.fps,
+            followers: sim.num_followers(),
+            leaders: sim.num_leaders(),
+            scenario: sim.scenario().name.clone(),
+            step_index: sim.step_index(),
+            speed: self.settings.speed.label(),
+            behind: self.stepper.behind(),
+            scrubbed_time_secs: self.scrub,
+            last_error: self
+                .error
+                .clone()
+                .or_else(|| self.gain_error.clone())
+                .or_else(|| match self.topo.status() {
+                    topology::EditStatus::Refused(r) => Some(r.to_string()),
+                    topology::EditStatus::Rejected(t) => Some(t.clone()),
+                    _ => None,
+                }),
+            digest: format!("{:016x}", state_digest(sim.state())),
+        }
+    }
+
+    /// Replace the run with a new one of `scenario`; on error the current run is untouched and
+    /// the message (every field at fault, with its fix) is returned and shown.
+    pub fn load_scenario(&mut self, scenario: Scenario, source: &str) -> Result<(), String> {
+        match Run::new(&scenario, HISTORY_BYTES) {
+            Ok(run) => {
+                let nf = run.sim().num_followers();
+                self.topo = TopologyEditor::new(&run);
+                self.run = run;
+                self.original = scenario;
+                self.source = source.to_owned();
+                self.scrub = None;
+                self.gain_target = None;
+                self.gain_error = None;
+                self.check_dirty = true;
+                self.plot_followers = (0..nf.min(DEFAULT_PLOTTED)).collect();
+                self.error = None;
+                self.notice = Some(format!("loaded {source}"));
+                self.stepper.reset();
+                self.settings.view3d.request_fit();
+                Ok(())
+            }
+            Err(report) => {
+                let msg = theme::plain(&format!(
+                    "{source} is not a valid scenario; the current run is unchanged.\n{report}"
+                ));
+                self.error = Some(msg.clone());
+                Err(msg)
+            }
+        }
+    }
+
+    /// Parse scenario text (TOML, or JSON starting with `{`) named `name` and run it. This is
+    /// what opening a file does. On error the current run is untouched and the message is shown.
+    pub fn load_scenario_text(&mut self, name: &str, text: &str) -> Result<(), String> {
+        match Scenario::parse(text) {
+            Ok(s) => self.load_scenario(s, name),
+            Err(e) => {
+                let msg = theme::plain(&format!(
+                    "{name} could not be read; the current run is unchanged.\n{e}"
+                ));
+                self.error = Some(msg.clone());
+                Err(msg)
+            }
+        }
+    }
+
+    /// Run a preset by name.
+    pub fn load_preset(&mut self, name: &str) -> Result<(), String> {
+        match presets::get(name) {
+            Some(s) => self.load_scenario(s, &format!("preset {name}")),
+            None => {
+                let msg = format!(
+                    "no preset named {name}; presets: {}",
+                    presets::names().join(", ")
+                );
+                self.error = Some(msg.clone());
+                Err(msg)
+            }
+        }
+    }
+
+    /// Restart at t = 0 with the current (edited) gains, topology and dt.
+    pub fn reset(&mut self) {
+        let s = self.run.sim().scenario().clone();
+        match Run::new(&s, HISTORY_BYTES) {
+            Ok(run) => {
+                self.run = run;
+                self.scrub = None;
+                self.stepper.reset();
+                self.topo = TopologyEditor::new(&self.run);
+                self.check_dirty = true;
+                self.error = None;
+            }
+            Err(r) => self.error = Some(theme::plain(&format!("could not restart: {r}"))),
+        }
+    }
+
+    fn set_dt(&mut self, dt: f64) {
+        let mut s = self.run.sim().scenario().clone();
+        s.integration.dt_secs = dt;
+        match Run::new(&s, HISTORY_BYTES) {
+            Ok(run) => {
+                self.run = run;
+                self.scrub = None;
+                self.stepper.reset();
+                self.topo = TopologyEditor::new(&self.run);
+                self.check_dirty = true;
+                self.notice = Some(format!("dt = {dt} s: the run restarted at t = 0"));
+            }
+            Err(r) => self.error = Some(theme::plain(&format!("dt = {dt} s was refused:\n{r}"))),
+        }
+    }
+
+    fn handle_file_events(&mut self, ctx: &egui::Context) {
+        self.files.take_dropped(ctx);
+        for ev in self.files.poll() {
+            match ev {
+                FileEvent::Opened { name, text } => {
+                    let _ = self.load_scenario_text(&name, &text);
+                }
+                FileEvent::Saved(msg) => self.notice = Some(msg),
+                FileEvent::Failed(msg) => self.error = Some(msg),
+            }
+        }
+    }
+
+    fn refresh_check(&mut self) {
+        if !self.check_dirty {
+            return;
+        }
+        self.check_dirty = false;
+        self.check = (self.run.sim().num_followers() <= EIGEN_UI_LIMIT)
+            .then(|| check::check(self.run.sim().scenario()));
+    }
+
+    /// Advance the simulation for one frame of `real_dt` seconds.
+    fn advance(&mut self, real_dt: f64) {
+        if !self.playing || self.scrub.is_some() {
+            self.stepper.idle(real_dt);
+            return;
+        }
+        let start = web_time::Instant::now();
+        let out = self
+            .stepper
+            .advance(&mut self.run, real_dt, self.settings.speed, || {
+                start.elapsed().as_secs_f64()
+            });
+        if let Some(e) = out.error {
+            self.playing = false;
+            self.error = Some(theme::plain(&format!("The run stopped: {e}")));
+        }
+    }
+
+    /// The whole UI into `ui` (the window's root). `gpu`: a wgpu render state is available for the
+    /// 3D view; without one a flat top view drawn by egui stands in for it.
+    pub fn ui_root(&mut self, ui: &mut egui::Ui, gpu: bool) {
+        let real_dt = f64::from(ui.input(|i| i.unstable_dt));
+        if real_dt > 0.0 && real_dt.is_finite() {
+            let inst = 1.0 / real_dt;
+            self.fps = if self.fps > 0.0 {
+                0.95 * self.fps + 0.05 * inst
+            } else {
+                inst
+            };
+        }
+        if self.applied_theme.is_none() {
+            theme::install_fonts(ui.ctx());
+        }
+        if self.applied_theme != Some(self.settings.dark) {
+            theme::apply(ui.ctx(), self.settings.dark);
+            self.applied_theme = Some(self.settings.dark);
+        }
+        self.handle_file_events(ui.ctx());
+        self.advance(real_dt);
+        self.refresh_check();
+        if ui.input(|i| i.key_pressed(egui::Key::Space)) && !ui.ctx().egui_wants_keyboard_input() {
+            self.set_playing(!self.playing);
+        }
+
+        egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+        egui::Panel::bottom("scrubber").show(ui, |ui| self.scrubber(ui));
+        if self.settings.side_panel {
+            egui::Panel::left("side_panel")
+                .resizable(true)
+                .default_size(380.0)
+                .size_range(260.0..=700.0)
+                .show(ui, |ui| self.side_panel(ui));
+        }
+        egui::CentralPanel::default().show(ui, |ui| {
+            let h = ui.available_height();
+            egui::Panel::bottom("plots_panel")
+                .resizable(true)
+                .default_size((h * 0.5).max(260.0))
+                .size_range(240.0..=(h - 150.0).max(250.0))
+                .show(ui, |ui| {
+                    // Fill the panel: a panel shrinks to what its content used last frame.
+                    ui.set_min_size(ui.available_size());
+                    self.plots(ui);
+                });
+            self.view(ui, gpu);
+        });
+
+        if self.playing && self.scrub.is_none() {
+            ui.ctx().request_repaint();
+        }
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("Scenario", |ui| {
+                ui.label(RichText::new("Presets").strong());
+                for p in presets::PRESETS {
+                    if ui.button(p.name).on_hover_text(p.summary).clicked() {
+                        let _ = self.load_preset(p.name);
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                if ui
+                    .button("Open scenario file…")
+                    .on_hover_text("TOML or JSON; or drop the file on the window")
+                    .clicked()
+                {
+                    self.files.open_scenario(ui.ctx());
+                    ui.close();
+                }
+                if ui.button("Save scenario (with live edits)…").clicked() {
+                    let s = self.run.sim().scenario();
+                    self.files.save(
+                        ui.ctx(),
+                        format!("{}.toml", s.name),
+                        s.to_toml().into_bytes(),
+                    );
+                    ui.close();
+                }
+                if ui.button("Download recorded run (CSV)…").clicked() {
+                    let name = format!("{}-trajectory.csv", self.run.sim().scenario().name);
+                    self.files
+                        .save(ui.ctx(), name, export::csv_string(&self.run).into_bytes());
+                    ui.close();
+                }
+                ui.separator();
+                if ui.button("Reload scenario (discard live edits)").clicked() {
+                    let s = self.original.clone();
+                    let src = self.source.clone();
+                    let _ = self.load_scenario(s, &src);
+                    ui.close();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                ui.checkbox(
+                    &mut self.settings.side_panel,
+                    "Side panel (gains, topology, checks)",
+                );
+                ui.checkbox(&mut self.settings.dark, "Dark theme");
+            });
+            ui.separator();
+            let s = self.run.sim().scenario();
+            ui.label(RichText::new(&s.name).strong())
+                .on_hover_text(theme::plain(&format!(
+                    "{}\n\nfrom {}",
+                    s.description, self.source
+                )));
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                let icon = if self.settings.dark {
+                    "◐ Light theme"
+                } else {
+                    "◑ Dark theme"
+                };
+                if ui
+                    .button(icon)
+                    .on_hover_text("Switch between the light and the dark theme")
+                    .clicked()
+                {
+                    self.settings.dark = !self.settings.dark;
+                }
+            });
+        });
+        ui.horizontal(|ui| self.run_controls(ui));
+        if let Some(e) = self.error.clone() {
+            let dark = self.settings.dark;
+            egui::Frame::new()
+                .fill(if dark {
+                    Color32::from_rgb(0x4a, 0x1c, 0x1c)
+                } else {
+                    Color32::from_rgb(0xfd, 0xe2, 0xe2)
+                })
+                .inner_margin(6.0)
+                .corner_radius(4.0)
+                .show(ui, |ui| {
+                    ui.horizontal(|ui| {
+                        ui.colored_label(theme::error_text(dark), RichText::new(e).strong());
+                        if ui.small_button("Dismiss").clicked() {
+                            self.error = None;
+                        }
+                    });
+                });
+        }
+    }
+
+    fn run_controls(&mut self, ui: &mut egui::Ui) {
+        let play_text = if self.playing && self.scrub.is_none() {
+            "‖ Pause"
+        } else {
+            "▶ Play"
+        };
+        if ui.button(play_text).on_hover_text("Space").clicked() {
+            if self.scrub.is_some() {
+                // Playing after looking back continues from the present.
+                self.scrub = None;
+                self.set_playing(true);
+            } else {
+                self.set_playing(!self.playing);
+            }
+        }
+        if ui
+            .button("⇥ Step")
+            .on_hover_text("One RK4 step of dt")
+            .clicked()
+        {
+            self.scrub = None;
+            self.set_playing(false);
+            if let Err(e) = self.run.step() {
+                self.error = Some(theme::plain(&format!("The run stopped: {e}")));
+            }
+        }
+        if ui
+            .button("↺ Reset")
+            .on_hover_text("Restart at t = 0, keeping the live gain and topology edits")
+            .clicked()
+        {
+            self.reset();
+        }
+        ui.separator();
+        ui.label("Speed");
+        egui::ComboBox::from_id_salt("speed")
+            .width(64.0)
+            .selected_text(self.settings.speed.label())
+            .show_ui(ui, |ui| {
+                for s in Speed::CHOICES {
+                    if ui
+                        .selectable_label(self.settings.speed == s, s.label())
+                        .clicked()
+                    {
+                        self.settings.speed = s;
+                        self.stepper.clear_debt();
+                    }
+                }
+            })
+            .response
+            .accessible_name("simulation speed");
+        ui.label("dt");
+        let dt = self.run.sim().dt_secs();
+        let mut pick = None;
+        egui::ComboBox::from_id_salt("dt")
+            .width(80.0)
+            .selected_text(format!("{dt} s"))
+            .show_ui(ui, |ui| {
+                for c in DT_CHOICES {
+                    if ui
+                        .selectable_label((c - dt).abs() < 1e-15, format!("{c} s"))
+                        .clicked()
+                    {
+                        pick = Some(c);
+                    }
+                }
+            })
+            .response
+            .accessible_name("step size dt")
+            .on_hover_text(
+                "Fixed RK4 step. Changing it restarts the run at t = 0 (with the live edits).",
+            );
+        if let Some(c) = pick
+            && (c - dt).abs() > 1e-15
+        {
+            self.set_dt(c);
+        }
+        ui.separator();
+        let t = self.run.sim().time_secs();
+        ui.label(RichText::new(format!("t = {t:8.3} s")).monospace().strong());
+        let rtf = self.stepper.real_time_factor();
+        if self.playing && self.scrub.is_none() {
+            if self.stepper.behind() {
+                ui.colored_label(theme::verdict(Some(false), self.settings.dark), format!("can't keep up: achieved {rtf:.2}× real time"))
+                    .on_hover_text("The simulation gets a bounded time budget per frame so the UI stays responsive.");
+            } else {
+                ui.label(format!("{rtf:.2}× real time"));
+            }
+        } else if self.scrub.is_some() {
+            ui.label("looking back (paused)");
+        } else {
+            ui.label("paused");
+        }
+        ui.label(RichText::new(format!("{:.0} fps", self.fps)).weak());
+        if let Some(tc) = self.run.containment_time() {
+            ui.colored_label(
+                theme::verdict(Some(true), self.settings.dark),
+                format!("contained since t = {tc:.2} s"),
+            );
+        }
+        if let Some(n) = self.notice.clone() {
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if ui.small_button("×").clicked() {
+                    self.notice = None;
+                }
+                ui.label(RichText::new(n).weak());
+            });
+        }
+    }
+
+    fn scrubber(&mut self, ui: &mut egui::Ui) {
+        let samples = self.run.recorder().samples();
+        let (Some(first), Some(last)) = (
+            samples.first().map(|s| s.t_secs),
+            samples.last().map(|s| s.t_secs),
+        ) else {
+            ui.label("no history yet");
+            return;
+        };
+        let n = samples.len();
+        let stride = self.run.recorder().stride();
+        let interval =
+            self.run.sim().dt_secs() * self.run.record_every_steps() as f64 * stride as f64;
+        ui.horizontal(|ui| {
+            ui.label(RichText::new("History").strong());
+            let mut t = self.scrub.unwrap_or(last);
+            let w = (ui.available_width() - 520.0).max(160.0);
+            ui.spacing_mut().slider_width = w;
+            let resp = ui.add(egui::Slider::new(&mut t, first..=last.max(first + 1e-9)).text("time [s]").smart_aim(false));
+            if resp.changed() {
+                self.scrub = Some(t);
+                self.playing = false;
+                self.stepper.clear_debt();
+            }
+            if let Some(ts) = self.scrub {
+                if ui.button("▶ Resume from now").on_hover_text("Go back to the present and continue").clicked() {
+                    self.scrub = None;
+                    self.set_playing(true);
+                }
+                if ui.button("↺ Re-simulate from here").on_hover_text("Drop the later history and continue from this instant with the current gains and topology").clicked() {
+                    if self.run.rewind_to(ts) {
+                        self.scrub = None;
+                        self.set_playing(true);
+                    } else {
+                        self.error = Some(format!("could not go back to t = {ts:.3} s"));
+                    }
+                }
+            } else {
+                ui.label(RichText::new("live").weak());
+            }
+            ui.label(RichText::new(format!("{n} samples, every {interval:.3} s (bounded memory)")).small().weak());
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let dark = self.settings.dark;
+        let s = self.run.sim().scenario().clone();
+        ui.horizontal(|ui| {
+            ui.heading(&s.name);
+            ui.label(
+                RichText::new(format!(
+                    "{} leaders, {} followers, m = {}",
+                    s.leaders.len(),
+                    s.followers.len(),
+                    s.dim
+                ))
+                .small(),
+            );
+        });
+        if !s.assumed.is_empty() {
+            let list: Vec<String> = s
+                .assumed
+                .iter()
+                .map(|a| theme::plain(&format!("• {a}")))
+                .collect();
+            ui.colored_label(
+                theme::verdict(None, dark),
+                format!(
+                    "● {} assumption(s) not from the paper (Scenario tab)",
+                    s.assumed.len()
+                ),
+            )
+            .on_hover_text(list.join("\n"));
+        }
+        ui.horizontal(|ui| {
+            ui.selectable_value(
+                &mut self.settings.side_tab,
+                SideTab::Gains,
+                RichText::new("Gains (live)").strong(),
+            );
+            ui.selectable_value(
+                &mut self.settings.side_tab,
+                SideTab::Topology,
+                RichText::new("Topology (live)").strong(),
+            );
+            ui.selectable_value(
+                &mut self.settings.side_tab,
+                SideTab::Scenario,
+                RichText::new("Scenario & checks").strong(),
+            );
+        });
+        ui.separator();
+        egui::ScrollArea::vertical()
+            .id_salt("side_scroll")
+            .auto_shrink([false, false])
+            .show(ui, |ui| match self.settings.side_tab {
+                SideTab::Gains => {
+                    let out = gains::gains_ui(
+                        ui,
+                        &mut self.run,
+                        &mut self.gain_target,
+                        &mut self.gain_error,
+                        dark,
+                    );
+                    if out.applied {
+                        self.check_dirty = true;
+                    }
+                }
+                SideTab::Topology => {
+                    let before = self.run.sim().scenario().edges.clone();
+                    let ev = self.check.as_ref().map(|c| c.lb_eigenvalues.clone());
+                    topology::topology_ui(ui, &mut self.run, &mut self.topo, ev.as_deref(), dark);
+                    if self.run.sim().scenario().edges != before {
+                        self.check_dirty = true;
+                    }
+                }
+                SideTab::Scenario => self.scenario_tab(ui, &s),
+            });
+    }
+
+    fn scenario_tab(&self, ui: &mut egui::Ui, s: &Scenario) {
+        let dark = self.settings.dark;
+        ui.label(RichText::new(theme::plain(&s.description)).small());
+        let mut kinds: Vec<&str> = self
+            .run
+            .sim()
+            .models()
+            .iter()
+            .map(|m| m.kind_name())
+            .collect();
+        kinds.dedup();
+        ui.label(
+            RichText::new(format!(
+                "followers: {}; dt = {} s; from {}",
+                kinds.join(", "),
+                s.integration.dt_secs,
+                self.source
+            ))
+            .small(),
+        );
+        if !s.assumed.is_empty() {
+            ui.add_space(4.0);
+            ui.colored_label(
+                theme::verdict(None, dark),
+                RichText::new("Assumed (not from the paper)").strong(),
+            );
+            for a in &s.assumed {
+                ui.label(
+                    RichText::new(theme::plain(&format!("• {a}")))
+                        .small()
+                        .color(theme::verdict(None, dark)),
+                );
+            }
+        }
+        ui.add_space(4.0);
+        ui.label(RichText::new("The paper's assumptions").strong());
+        match &self.check {
+            Some(c) => {
+                for a in &c.assumptions {
+                    let word = match a.holds {
+                        Some(true) => "● holds",
+                        Some(false) => "● fails",
+                        None => "○ cannot be decided",
+                    };
+                    ui.colored_label(theme::verdict(a.holds, dark), format!("{}: {word}", a.name));
+                    ui.label(RichText::new(theme::plain(&a.detail)).small());
+                }
+                for w in &c.warnings {
+                    ui.colored_label(
+                        theme::verdict(None, dark),
+                        theme::plain(&format!("Warning: {}: {}", w.field, w.message)),
+                    );
+                }
+            }
+            None => {
+                ui.label(format!("not computed for more than {EIGEN_UI_LIMIT} followers (use `containment check`)"));
+            }
+        }
+    }
+
+    fn plots(&mut self, ui: &mut egui::Ui) {
+        let t = self.scrub.unwrap_or_else(|| self.run.sim().time_secs());
+        if let Some(tc) = plots::plots_ui(
+            ui,
+            &self.run,
+            &mut self.settings.plots,
+            &mut self.plot_followers,
+            t,
+            self.scrub.is_some(),
+        ) {
+            self.scrub = Some(tc);
+            self.playing = false;
+            self.stepper.clear_debt();
+        }
+    }
+
+    fn view(&mut self, ui: &mut egui::Ui, gpu: bool) {
+        let at = match self.scrub {
+            Some(t) => {
+                let samples = self.run.recorder().samples();
+                let k = samples.partition_point(|s| s.t_secs <= t);
+                samples
+                    .get(k.saturating_sub(1))
+                    .map(Instant3d::from_sample)
+                    .unwrap_or_else(|| Instant3d::live(self.run.sim()))
+            }
+            None => Instant3d::live(self.run.sim()),
+        };
+        let scene = build::build_scene(&self.run, &at);
+        if self.scrub.is_some() {
+            ui.label(
+                RichText::new(format!(
+                    "showing the recorded state at t = {:.3} s",
+                    at.t_secs
+                ))
+                .strong(),
+            );
+        }
+        if gpu {
+            self.settings.view3d.ui(ui, &scene);
+        } else {
+            flat_view(ui, &scene);
+        }
+    }
+}
+
+/// A top view (x–y) painted by egui, standing in for the 3D view when there is no GPU.
+fn flat_view(ui: &mut egui::Ui, scene: &scene::Scene3d) {
+    ui.label(
+        RichText::new("3D view unavailable (no wgpu render state): flat top view (x–y)").weak(),
+    );
+    let size = ui.available_size().max(egui::vec2(50.0, 50.0));
+    let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let pts = scene
+        .leaders
+        .iter()
+        .chain(scene.followers.iter().map(|f| &f.position));
+    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+    for p in pts {
+        for k in 0..2 {
+            if p[k].is_finite() {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    if !(lo[0].is_finite() && lo[1].is_finite()) {
+        return;
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3) * 1.2;
+    let c = [(lo[0] + hi[0]) * 0.5, (lo[1] + hi[1]) * 0.5];
+    let scale = rect.width().min(rect.height()) / span;
+    let to = |p: &[f32; 3]| {
+        egui::pos2(
+            rect.center().x + (p[0] - c[0]) * scale,
+            rect.center().y - (p[1] - c[1]) * scale,
+        )
+    };
+    let grey = Color32::from_gray(130);
+    for e in &scene.hull_edges {
+        if let (Some(a), Some(b)) = (
+            scene.hull_vertices.get(e[0] as usize),
+            scene.hull_vertices.get(e[1] as usize),
+        ) {
+            painter.line_segment([to(a), to(b)], egui::Stroke::new(1.0, grey));
+        }
+    }
+    for l in &scene.leaders {
+        painter.rect_filled(
+            egui::Rect::from_center_size(to(l), egui::vec2(8.0, 8.0)),
+            1.0,
+            theme::LEADER,
+        );
+    }
+    for (i, f) in scene.followers.iter().enumerate() {
+        let col = theme::follower(i);
+        painter.circle_stroke(to(&f.equilibrium), 6.0, egui::Stroke::new(1.0, col));
+        painter.circle_filled(to(&f.position), 4.0, col);
+    }
+}
+
+impl eframe::App for ContainmentApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let gpu = frame.wgpu_render_state().is_some();
+        self.ui_root(ui, gpu);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+}
+
+/// Start the native app.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn run_native() -> eframe::Result<()> {
+    let options = eframe::NativeOptions {
+        depth_buffer: 24,
+        viewport: egui::ViewportBuilder::default()
+            .with_title("containment — robust containment control")
+            .with_inner_size([1400.0, 900.0])
+            .with_min_inner_size([900.0, 600.0]),
+        ..Default::default()
+    };
+    eframe::run_native(
+        "containment",
+        options,
+        Box::new(|cc| Ok(Box::new(ContainmentApp::new(cc)))),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn digest_is_fnv1a_of_the_bits() {
+        // Known FNV-1a values: the empty input is the offset basis; equal states give equal digests,
+        // and -0.0 differs from 0.0 (bits, not values).
+        assert_eq!(state_digest(&[]), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(state_digest(&[1.0, 2.0]), state_digest(&[1.0, 2.0]));
+        assert_ne!(state_digest(&[0.0]), state_digest(&[-0.0]));
+    }
+
+    #[test]
+    fn a_bad_scenario_keeps_the_run() {
+        // Malformed text and an invalid scenario both leave the run as it was, with a message.
+        let mut app = ContainmentApp::new_headless();
+        app.set_playing(false);
+        app.run_mut().step().expect("steps");
+        let before = app.status();
+        assert!(
+            app.load_scenario_text("bad.toml", "name = \"x\"\ndim = [")
+                .is_err()
+        );
+        let mut s = presets::get("demo-2d").expect("preset");
+        s.followers[0].q0 = vec![1.0];
+        let err = app.load_scenario(s, "short.toml").expect_err("invalid");
+        assert!(err.contains("followers[0].q0"), "{err}");
+        let after = app.status();
+        assert_eq!(
+            (before.scenario, before.sim_time_secs, before.digest),
+            (after.scenario, after.sim_time_secs, after.digest)
+        );
+        assert!(app.error_text().is_some());
+    }
+}

@@ -1,0 +1,444 @@
+//! Time-series plots linked to simulation time: e1 per coordinate (the paper's Fig. 4), ‖E1‖ on
+//! a log scale, hull distance per follower, and ‖force‖ / ‖moment‖ (Fig. 5). Each line is thinned
+//! to a fixed number of points and at most [`MAX_PLOTTED`] followers are drawn.
+
+use super::theme;
+use crate::sim::Run;
+use crate::sim::metrics::{self, Sample};
+use egui_plot::{GridMark, Line, Plot, PlotPoints, VLine};
+use serde::{Deserialize, Serialize};
+
+/// Most followers drawn at once.
+pub const MAX_PLOTTED: usize = 20;
+/// Points per line.
+const MAX_POINTS: usize = 800;
+/// Points per line in the e1 grid (m plots at once).
+const MAX_POINTS_GRID: usize = 400;
+
+/// Which part of history the plots show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TimeWindow {
+    /// The last 10 s.
+    Last10,
+    /// The last 30 s.
+    Last30,
+    /// Everything recorded.
+    All,
+}
+
+impl TimeWindow {
+    fn secs(self) -> Option<f64> {
+        match self {
+            Self::Last10 => Some(10.0),
+            Self::Last30 => Some(30.0),
+            Self::All => None,
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Self::Last10 => "last 10 s",
+            Self::Last30 => "last 30 s",
+            Self::All => "all",
+        }
+    }
+}
+
+/// The plot tabs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlotTab {
+    /// ‖E1‖, hull distance, ‖force‖, ‖moment‖.
+    Overview,
+    /// e1 per coordinate (Fig. 4).
+    E1,
+    /// ‖force‖ and ‖moment‖ (Fig. 5).
+    Effort,
+}
+
+/// Hull distance in position or in the full configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum HullKind {
+    /// First min(m, 3) coordinates [m].
+    Position,
+    /// All m coordinates.
+    Configuration,
+}
+
+/// Persisted plot settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlotSettings {
+    /// Active tab.
+    pub tab: PlotTab,
+    /// Time window.
+    pub window: TimeWindow,
+    /// Hull distance flavour.
+    pub hull: HullKind,
+}
+
+impl Default for PlotSettings {
+    fn default() -> Self {
+        Self {
+            tab: PlotTab::Overview,
+            window: TimeWindow::Last30,
+            hull: HullKind::Configuration,
+        }
+    }
+}
+
+/// One curve: colour and points.
+type Curve = (egui::Color32, PlotPoints<'static>);
+
+/// What a plot box shows.
+struct PlotSpec<'a> {
+    id: &'a str,
+    title: &'a str,
+    y_label: &'a str,
+    /// The values are log10 of the quantity.
+    log: bool,
+}
+
+/// Samples of the window, thinned to at most `max`.
+fn window(samples: &[Sample], t_lo: f64, t_hi: f64, max: usize) -> Vec<&Sample> {
+    let a = samples.partition_point(|s| s.t_secs < t_lo);
+    let b = samples.partition_point(|s| s.t_secs <= t_hi);
+    let w = samples.get(a..b).unwrap_or(&[]);
+    let stride = w.len().div_ceil(max.max(1)).max(1);
+    let mut out: Vec<&Sample> = w.iter().step_by(stride).collect();
+    if let (Some(last), Some(&kept)) = (w.last(), out.last())
+        && !std::ptr::eq(last, kept)
+    {
+        out.push(last);
+    }
+    out
+}
+
+fn log10_clamped(v: f64) -> f64 {
+    v.max(1e-12).log10()
+}
+
+/// Tick labels of a log10 axis: powers of ten when the view spans decades, values otherwise.
+fn log_axis(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String {
+    let v = mark.value;
+    if range.end() - range.start() >= 2.0 {
+        if (v - v.round()).abs() < 1e-9 {
+            format!("1e{}", v.round() as i64)
+        } else {
+            String::new()
+        }
+    } else {
+        let x = 10f64.powf(v);
+        if (0.01..1e4).contains(&x) {
+            format!("{x:.3}")
+        } else {
+            format!("{x:.2e}")
+        }
+    }
+}
+
+/// The plot panel. `followers` are the indices drawn; `t_marker` is the scrubbed (or current) time.
+/// Returns a time the user clicked in a plot (to scrub there).
+pub fn plots_ui(
+    ui: &mut egui::Ui,
+    run: &Run,
+    settings: &mut PlotSettings,
+    followers: &mut Vec<usize>,
+    t_marker: f64,
+    scrubbed: bool,
+) -> Option<f64> {
+    let sim = run.sim();
+    let (m, nf) = (sim.dim(), sim.num_followers());
+    let names: Vec<String> = sim
+        .scenario()
+        .followers
+        .iter()
+        .map(|f| f.name.clone())
+        .collect();
+    followers.retain(|&i| i < nf);
+
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut settings.tab, PlotTab::Overview, "Overview");
+        ui.selectable_value(&mut settings.tab, PlotTab::E1, "e1 per coordinate (Fig. 4)");
+        ui.selectable_value(&mut settings.tab, PlotTab::Effort, "Effort (Fig. 5)");
+        ui.separator();
+        ui.label("Window");
+        for w in [TimeWindow::Last10, TimeWindow::Last30, TimeWindow::All] {
+            ui.selectable_value(&mut settings.window, w, w.label());
+        }
+        ui.separator();
+        ui.menu_button(format!("Followers ({} of {nf})", followers.len()), |ui| {
+            ui.horizontal(|ui| {
+                if ui
+                    .button(format!("first {}", nf.min(MAX_PLOTTED)))
+                    .clicked()
+                {
+                    *followers = (0..nf.min(MAX_PLOTTED)).collect();
+                }
+                if ui.button("none").clicked() {
+                    followers.clear();
+                }
+            });
+            ui.label(
+                egui::RichText::new(format!("at most {MAX_PLOTTED} at once"))
+                    .small()
+                    .weak(),
+            );
+            egui::ScrollArea::vertical()
+                .max_height(300.0)
+                .show(ui, |ui| {
+                    for (i, n) in names.iter().enumerate().take(2000) {
+                        let mut on = followers.contains(&i);
+                        let enabled = on || followers.len() < MAX_PLOTTED;
+                        let text = egui::RichText::new(n.as_str()).color(theme::follower(i));
+                        if ui
+                            .add_enabled(enabled, egui::Checkbox::new(&mut on, text))
+                            .changed()
+                        {
+                            if on {
+                                followers.push(i);
+                                followers.sort_unstable();
+                            } else {
+                                followers.retain(|&j| j != i);
+                            }
+                        }
+                    }
+                });
+        });
+        if matches!(settings.tab, PlotTab::Overview) {
+            ui.separator();
+            ui.selectable_value(
+                &mut settings.hull,
+                HullKind::Configuration,
+                "hull distance in R^m",
+            );
+            ui.selectable_value(&mut settings.hull, HullKind::Position, "in position");
+        }
+    });
+
+    let samples = run.recorder().samples();
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        ui.label("no samples yet");
+        return None;
+    };
+    let t_hi_all = last.t_secs;
+    let (t_lo, t_hi) = match settings.window.secs() {
+        None => (first.t_secs, t_hi_all),
+        Some(w) => {
+            // Keep the scrubbed instant in view.
+            let hi = if scrubbed {
+                (t_marker + 0.5 * w).min(t_hi_all).max(t_marker)
+            } else {
+                t_hi_all
+            };
+            ((hi - w).max(first.t_secs), hi)
+        }
+    };
+    let coords = metrics::coordinate_names(sim);
+    let link = egui::Id::unique("plots_time_axis");
+    let mut clicked_t = None;
+
+    // The colour key, shared by every plot (per-plot legends would hide the curves).
+    ui.horizontal_wrapped(|ui| {
+        ui.label(egui::RichText::new("followers:").small().weak());
+        for &i in followers.iter() {
+            let name = names.get(i).map_or("?", |n| n.as_str());
+            ui.label(
+                egui::RichText::new(format!("● {name}"))
+                    .small()
+                    .color(theme::follower(i)),
+            );
+        }
+        if followers.is_empty() {
+            ui.label(egui::RichText::new("none selected").small().weak());
+        }
+        ui.label(
+            egui::RichText::new(
+                "· grey line: the time shown in the 3D view · click a plot to look back there",
+            )
+            .small()
+            .weak(),
+        );
+    });
+
+    let series = |max: usize, f: &dyn Fn(&Sample, usize) -> f64, i: usize| -> PlotPoints<'static> {
+        window(samples, t_lo, t_hi, max)
+            .into_iter()
+            .map(|s| [s.t_secs, f(s, i)])
+            .filter(|p| p[1].is_finite())
+            .collect()
+    };
+    let per_follower = |max: usize, f: &dyn Fn(&Sample, usize) -> f64| -> Vec<Curve> {
+        followers
+            .iter()
+            .map(|&i| (theme::follower(i), series(max, f, i)))
+            .collect()
+    };
+    let mut plot_box =
+        |ui: &mut egui::Ui, spec: PlotSpec<'_>, size: egui::Vec2, curves: Vec<Curve>| {
+            ui.vertical(|ui| {
+                ui.horizontal(|ui| {
+                    // Clear of the plot's vertical y-axis label.
+                    ui.add_space(26.0);
+                    ui.label(egui::RichText::new(spec.title).small().strong());
+                });
+                let mut plot = Plot::new(spec.id)
+                    .width(size.x)
+                    .height(size.y)
+                    .link_axis(link, [true, false])
+                    .link_cursor(link, [true, false])
+                    .x_axis_label("t [s]")
+                    .y_axis_label(spec.y_label)
+                    .include_x(t_lo)
+                    .include_x(t_hi)
+                    .allow_scroll(false);
+                if spec.log {
+                    plot = plot.y_axis_formatter(log_axis);
+                } else {
+                    plot = plot.include_y(0.0);
+                }
+                let resp = plot.show(ui, |pui| {
+                    for (colour, pts) in curves {
+                        pui.line(Line::new("", pts).color(colour).width(1.5));
+                    }
+                    pui.vline(
+                        VLine::new("", t_marker)
+                            .color(egui::Color32::from_gray(140))
+                            .width(1.0),
+                    );
+                });
+                if resp.response.clicked()
+                    && let Some(p) = resp.response.interact_pointer_pos()
+                {
+                    clicked_t = Some(resp.transform.value_from_position(p).x);
+                }
+            });
+        };
+
+    // Each plot box: title (~16 px) + plot; leave room for spacing.
+    let avail = ui.available_size();
+    let cell = |cols: usize, rows: usize| {
+        egui::vec2(
+            (avail.x / cols as f32 - 10.0).max(120.0),
+            (avail.y / rows as f32 - 30.0).max(60.0),
+        )
+    };
+    let force_spec = PlotSpec {
+        id: "force",
+        title: "‖force‖ per follower [N] (Fig. 5)",
+        y_label: "‖τ_1..3‖ [N]",
+        log: false,
+    };
+    let moment_spec = PlotSpec {
+        id: "moment",
+        title: "‖moment‖ per follower [N·m] (Fig. 5)",
+        y_label: "‖τ_4..6‖ [N·m]",
+        log: false,
+    };
+    let force = |s: &Sample, i: usize| s.force_norm.get(i).copied().unwrap_or(f64::NAN);
+    let moment = |s: &Sample, i: usize| s.moment_norm.get(i).copied().unwrap_or(f64::NAN);
+    match settings.tab {
+        PlotTab::Overview => {
+            let size = cell(2, 2);
+            let e1n: PlotPoints<'static> = window(samples, t_lo, t_hi, MAX_POINTS)
+                .into_iter()
+                .map(|s| [s.t_secs, log10_clamped(s.e1_norm)])
+                .collect();
+            let hull_kind = settings.hull;
+            let hull = per_follower(MAX_POINTS, &|s: &Sample, i| match hull_kind {
+                HullKind::Position => s.hull_distance_position.get(i).copied().unwrap_or(f64::NAN),
+                HullKind::Configuration => s
+                    .hull_distance_configuration
+                    .get(i)
+                    .copied()
+                    .unwrap_or(f64::NAN),
+            });
+            let hull_spec = PlotSpec {
+                id: "hull",
+                title: match hull_kind {
+                    HullKind::Position => "distance to the leaders' hull, position [m]",
+                    HullKind::Configuration => {
+                        "distance to the leaders' hull in R^m (configuration)"
+                    }
+                },
+                y_label: "distance",
+                log: false,
+            };
+            let e1_spec = PlotSpec {
+                id: "e1_norm",
+                title: "‖E1‖ over all followers (log scale)",
+                y_label: "log10 ‖E1‖",
+                log: true,
+            };
+            let text = ui.visuals().text_color();
+            ui.horizontal(|ui| {
+                plot_box(ui, e1_spec, size, vec![(text, e1n)]);
+                plot_box(ui, hull_spec, size, hull);
+            });
+            ui.horizontal(|ui| {
+                plot_box(ui, force_spec, size, per_follower(MAX_POINTS, &force));
+                if m > 3 {
+                    plot_box(ui, moment_spec, size, per_follower(MAX_POINTS, &moment));
+                } else {
+                    ui.label(egui::RichText::new("no moments: m ≤ 3").weak());
+                }
+            });
+        }
+        PlotTab::E1 => {
+            let cols = m.clamp(1, 3);
+            let rows = m.div_ceil(cols).max(1);
+            let size = cell(cols, rows);
+            for r in 0..rows {
+                ui.horizontal(|ui| {
+                    for k in (r * cols..(r + 1) * cols).filter(|&k| k < m) {
+                        let c = coords.get(k).copied().unwrap_or("?");
+                        let (id, title, y) = (
+                            format!("e1_{k}"),
+                            format!("e1, {c} (Fig. 4)"),
+                            format!("e1 {c}"),
+                        );
+                        let spec = PlotSpec {
+                            id: &id,
+                            title: &title,
+                            y_label: &y,
+                            log: false,
+                        };
+                        let curves = per_follower(MAX_POINTS_GRID, &|s: &Sample, i| {
+                            s.e1.get(i * m + k).copied().unwrap_or(f64::NAN)
+                        });
+                        plot_box(ui, spec, size, curves);
+                    }
+                });
+            }
+        }
+        PlotTab::Effort => {
+            let size = if m > 3 { cell(2, 1) } else { cell(1, 1) };
+            ui.horizontal(|ui| {
+                plot_box(ui, force_spec, size, per_follower(MAX_POINTS, &force));
+                if m > 3 {
+                    plot_box(ui, moment_spec, size, per_follower(MAX_POINTS, &moment));
+                }
+            });
+        }
+    }
+    clicked_t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::presets;
+
+    #[test]
+    fn windows_are_thinned_and_keep_the_last_sample() {
+        // A window is never longer than asked and ends on the newest sample inside it.
+        let s = presets::get("demo-2d").expect("preset");
+        let mut run = Run::new(&s, 4 << 20).expect("valid");
+        for _ in 0..3000 {
+            run.step().expect("steps");
+        }
+        let samples = run.recorder().samples();
+        let w = window(samples, 0.0, 100.0, 50);
+        assert!(w.len() <= 51);
+        assert_eq!(w.last().map(|s| s.t_secs), samples.last().map(|s| s.t_secs));
+        assert!(window(samples, 50.0, 60.0, 50).is_empty());
+    }
+}

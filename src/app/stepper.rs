@@ -1,0 +1,308 @@
+//! Fixed-timestep stepping (bevy's pattern): real frame time × speed accumulates as simulated
+//! time owed; the run takes whole steps of its own fixed dt until the debt is paid or the
+//! per-frame time budget is spent. Frame time never reaches the solver. When the budget bites the
+//! debt is dropped (no "spiral of death") and the achieved real-time factor is reported.
+
+use crate::sim::{Run, SimError};
+use serde::{Deserialize, Serialize};
+
+/// Simulation speed relative to real time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Speed {
+    /// Simulated seconds per real second.
+    Factor(f64),
+    /// As fast as the frame budget allows.
+    Max,
+}
+
+impl Speed {
+    /// The choices offered in the UI.
+    pub const CHOICES: [Speed; 8] = [
+        Speed::Factor(0.1),
+        Speed::Factor(0.25),
+        Speed::Factor(0.5),
+        Speed::Factor(1.0),
+        Speed::Factor(2.0),
+        Speed::Factor(5.0),
+        Speed::Factor(10.0),
+        Speed::Max,
+    ];
+
+    /// Label for menus, e.g. "0.25×" or "max".
+    pub fn label(self) -> String {
+        match self {
+            Speed::Factor(f) => format!("{f}×"),
+            Speed::Max => "max".to_owned(),
+        }
+    }
+}
+
+/// Real time longer than this between two frames (a stall, a hidden tab) is not owed to the simulation [s].
+const MAX_FRAME_SECS: f64 = 0.25;
+/// Largest stepping budget of one frame when frames are slow [s].
+pub const MAX_BUDGET_SECS: f64 = 0.03;
+/// Longer gaps than this (a suspended laptop) are left out of the real-time meter [s].
+const MAX_METERED_SECS: f64 = 5.0;
+/// Hard cap on steps in one frame, whatever the clock says.
+const MAX_STEPS_PER_FRAME: u64 = 200_000;
+/// Time constant of the smoothed real-time factor [s of real time].
+const SMOOTHING_SECS: f64 = 1.0;
+
+/// What one frame of stepping did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameOutcome {
+    /// Steps taken this frame.
+    pub steps: u64,
+    /// The budget ended the frame before the owed time was simulated.
+    pub budget_hit: bool,
+    /// The run stopped with an error (the state is the one before the failed step).
+    pub error: Option<SimError>,
+}
+
+/// The accumulator and the achieved-speed meter.
+#[derive(Clone, Debug)]
+pub struct Stepper {
+    /// Simulated time owed to the run [s].
+    owed_secs: f64,
+    /// Stepping budget per frame [s of real time] at high frame rates.
+    pub budget_secs: f64,
+    /// When frames are slow anyway (a software renderer), the simulation may use this share of
+    /// the frame interval instead, up to [`MAX_BUDGET_SECS`]; 0 turns the adaptation off.
+    pub frame_share: f64,
+    sim_sum: f64,
+    real_sum: f64,
+    /// The last frames could not simulate what was asked (smoothed over a few frames).
+    behind_frames: u32,
+}
+
+impl Default for Stepper {
+    fn default() -> Self {
+        Self {
+            owed_secs: 0.0,
+            budget_secs: 0.008,
+            frame_share: 0.3,
+            sim_sum: 0.0,
+            real_sum: 0.0,
+            behind_frames: 0,
+        }
+    }
+}
+
+impl Stepper {
+    /// Forget owed time (after pause, reset, scrubbing).
+    pub fn clear_debt(&mut self) {
+        self.owed_secs = 0.0;
+    }
+
+    /// Reset the meter as well.
+    pub fn reset(&mut self) {
+        *self = Self {
+            budget_secs: self.budget_secs,
+            frame_share: self.frame_share,
+            ..Self::default()
+        };
+    }
+
+    /// Achieved simulated seconds per real second, smoothed over about a second.
+    pub fn real_time_factor(&self) -> f64 {
+        if self.real_sum > 1e-9 {
+            self.sim_sum / self.real_sum
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the simulation is currently slower than asked.
+    pub fn behind(&self) -> bool {
+        self.behind_frames > 0
+    }
+
+    /// Feed the meter with a frame in which the run was not stepping (paused).
+    pub fn idle(&mut self, real_dt: f64) {
+        self.owed_secs = 0.0;
+        self.behind_frames = 0;
+        self.meter(0.0, real_dt);
+    }
+
+    fn meter(&mut self, sim_advanced: f64, real_dt: f64) {
+        // The meter sees the real frame time (slow frames count), only absurd gaps are cut.
+        let real_dt = if real_dt.is_finite() {
+            real_dt.clamp(0.0, MAX_METERED_SECS)
+        } else {
+            0.0
+        };
+        let decay = (-real_dt / SMOOTHING_SECS).exp();
+        self.sim_sum = self.sim_sum * decay + sim_advanced;
+        self.real_sum = self.real_sum * decay + real_dt;
+    }
+
+    /// Advance `run` for a frame that took `real_dt` seconds at `speed`. `elapsed()` returns the
+    /// real seconds spent since the frame's stepping began (a monotonic clock).
+    pub fn advance(
+        &mut self,
+        run: &mut Run,
+        real_dt: f64,
+        speed: Speed,
+        mut elapsed: impl FnMut() -> f64,
+    ) -> FrameOutcome {
+        let raw_dt = if real_dt.is_finite() {
+            real_dt.max(0.0)
+        } else {
+            0.0
+        };
+        // Frames slower than MAX_FRAME_SECS owe only that much: the rest is lost (and reported).
+        let frame_too_slow = raw_dt > MAX_FRAME_SECS;
+        let real_dt = raw_dt.min(MAX_FRAME_SECS);
+        let dt = run.sim().dt_secs();
+        let wanted = match speed {
+            Speed::Factor(f) => {
+                self.owed_secs += real_dt * f.max(0.0);
+                // A tiny epsilon so 0.016 s owed at dt = 0.001 gives 16 steps, not 15.
+                ((self.owed_secs / dt) + 1e-9).floor().max(0.0) as u64
+            }
+            Speed::Max => MAX_STEPS_PER_FRAME,
+        }
+        .min(MAX_STEPS_PER_FRAME);
+        let budget = self
+            .budget_secs
+            .max((self.frame_share * real_dt).min(MAX_BUDGET_SECS));
+        let mut out = FrameOutcome::default();
+        while out.steps < wanted {
+            if elapsed() >= budget {
+                out.budget_hit = true;
+                break;
+            }
+            if let Err(e) = run.step() {
+                out.error = Some(e);
+                break;
+            }
+            out.steps += 1;
+        }
+        match speed {
+            Speed::Factor(_) => {
+                self.owed_secs -= out.steps as f64 * dt;
+                if out.budget_hit || out.error.is_some() {
+                    // Drop what cannot be caught up with: the UI stays responsive.
+                    self.owed_secs = self.owed_secs.min(dt);
+                }
+                self.owed_secs = self.owed_secs.max(0.0);
+                self.behind_frames = if out.budget_hit || frame_too_slow {
+                    30
+                } else {
+                    self.behind_frames.saturating_sub(1)
+                };
+            }
+            Speed::Max => {
+                self.owed_secs = 0.0;
+                self.behind_frames = 0;
+            }
+        }
+        self.meter(out.steps as f64 * dt, raw_dt);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::presets;
+
+    fn demo() -> Run {
+        let s = presets::get("demo-2d").expect("preset");
+        Run::new(&s, 1 << 20).expect("valid")
+    }
+
+    #[test]
+    fn steps_follow_real_time_times_speed() {
+        // At 1× with an unlimited budget, 0.1 s of frames at dt = 1 ms is exactly 100 steps.
+        let mut run = demo();
+        let mut st = Stepper {
+            budget_secs: f64::INFINITY,
+            ..Stepper::default()
+        };
+        let mut steps = 0;
+        for _ in 0..10 {
+            steps += st.advance(&mut run, 0.01, Speed::Factor(1.0), || 0.0).steps;
+        }
+        assert_eq!(steps, 100);
+        assert_eq!(run.sim().step_index(), 100);
+        // At 0.25× the same frames give a quarter of the steps.
+        let mut st = Stepper {
+            budget_secs: f64::INFINITY,
+            ..Stepper::default()
+        };
+        let before = run.sim().step_index();
+        for _ in 0..10 {
+            st.advance(&mut run, 0.01, Speed::Factor(0.25), || 0.0);
+        }
+        assert_eq!(run.sim().step_index() - before, 25);
+    }
+
+    #[test]
+    fn budget_caps_a_frame_and_drops_the_debt() {
+        // A clock that says each step costs 1 ms with a 5 ms budget: at most 5 steps per frame,
+        // reported as behind, and the debt does not accumulate across frames.
+        let mut run = demo();
+        let mut st = Stepper {
+            budget_secs: 0.005,
+            frame_share: 0.0,
+            ..Stepper::default()
+        };
+        for _ in 0..20 {
+            let mut calls = 0.0;
+            let out = st.advance(&mut run, 0.1, Speed::Factor(10.0), || {
+                let t = calls * 0.001;
+                calls += 1.0;
+                t
+            });
+            assert!(out.steps <= 5);
+            assert!(out.budget_hit);
+        }
+        assert!(st.behind());
+        assert!(st.owed_secs <= run.sim().dt_secs());
+        let rtf = st.real_time_factor();
+        assert!(rtf > 0.0 && rtf < 1.0, "achieved factor {rtf}");
+    }
+
+    #[test]
+    fn slow_frames_get_a_larger_share_of_their_interval() {
+        // At 10 fps (0.1 s frames) the budget grows from 8 ms to 30 % of the frame, capped at 30 ms.
+        let mut run = demo();
+        let mut st = Stepper::default();
+        let mut calls = 0.0;
+        let out = st.advance(&mut run, 0.1, Speed::Max, || {
+            let t = calls * 0.001;
+            calls += 1.0;
+            t
+        });
+        assert_eq!(out.steps, 30);
+        let mut calls = 0.0;
+        let out = st.advance(&mut run, 1.0 / 60.0, Speed::Max, || {
+            let t = calls * 0.001;
+            calls += 1.0;
+            t
+        });
+        assert_eq!(out.steps, 8);
+    }
+
+    #[test]
+    fn huge_or_broken_frame_times_are_bounded() {
+        // A stalled frame (2 s) or a NaN dt never asks for more than MAX_FRAME_SECS of simulation.
+        let mut run = demo();
+        let mut st = Stepper {
+            budget_secs: f64::INFINITY,
+            ..Stepper::default()
+        };
+        let out = st.advance(&mut run, 2.0, Speed::Factor(1.0), || 0.0);
+        assert_eq!(out.steps, 250);
+        // …and such slow frames are reported: 0.25 s simulated in 2 s of real time.
+        assert!(st.behind());
+        assert!(
+            (st.real_time_factor() - 0.125).abs() < 1e-9,
+            "{}",
+            st.real_time_factor()
+        );
+        let out = st.advance(&mut run, f64::NAN, Speed::Factor(1.0), || 0.0);
+        assert_eq!(out.steps, 0);
+    }
+}

@@ -1,0 +1,135 @@
+//! Colours and visuals in one place, so a follower has the same colour in the 3D view, the plots
+//! and the graph panel, in the light and the dark theme.
+
+use egui::Color32;
+
+/// Tableau 10 without its grey (grey is the leaders' colour): distinct, colour-blind friendly.
+const FOLLOWER_PALETTE: [Color32; 9] = [
+    Color32::from_rgb(0x1f, 0x77, 0xb4),
+    Color32::from_rgb(0xff, 0x7f, 0x0e),
+    Color32::from_rgb(0x2c, 0xa0, 0x2c),
+    Color32::from_rgb(0xd6, 0x27, 0x28),
+    Color32::from_rgb(0x94, 0x67, 0xbd),
+    Color32::from_rgb(0x8c, 0x56, 0x4b),
+    Color32::from_rgb(0xe3, 0x77, 0xc2),
+    Color32::from_rgb(0xbc, 0xbd, 0x22),
+    Color32::from_rgb(0x17, 0xbe, 0xcf),
+];
+
+/// The leaders' colour (a neutral grey that reads on both backgrounds).
+pub const LEADER: Color32 = Color32::from_rgb(0x7f, 0x7f, 0x7f);
+/// A condition that holds.
+pub const OK: Color32 = Color32::from_rgb(0x2c, 0xa0, 0x2c);
+/// A condition that fails.
+pub const BAD: Color32 = Color32::from_rgb(0xd6, 0x27, 0x28);
+/// Something that cannot be decided or is only assumed.
+pub const ASSUMED: Color32 = Color32::from_rgb(0xe0, 0x9b, 0x00);
+
+/// Colour of follower `i` (the palette first, then golden-ratio hues for large networks).
+pub fn follower(i: usize) -> Color32 {
+    if let Some(&c) = FOLLOWER_PALETTE.get(i) {
+        return c;
+    }
+    let hue = ((i as f32) * 0.618_034).fract();
+    egui::ecolor::Hsva::new(hue, 0.75, 0.85, 1.0).into()
+}
+
+/// Linear RGBA for the 3D view.
+pub fn linear(c: Color32) -> [f32; 4] {
+    egui::Rgba::from(c).to_array()
+}
+
+/// Error text colour for the current theme.
+pub fn error_text(dark: bool) -> Color32 {
+    if dark {
+        Color32::from_rgb(0xff, 0x8a, 0x80)
+    } else {
+        Color32::from_rgb(0xb0, 0x1c, 0x1c)
+    }
+}
+
+/// Colour for "holds" / "fails" / "cannot be decided", readable on the current background.
+pub fn verdict(holds: Option<bool>, dark: bool) -> Color32 {
+    match (holds, dark) {
+        (Some(true), false) => Color32::from_rgb(0x1a, 0x7f, 0x1a),
+        (Some(true), true) => Color32::from_rgb(0x6c, 0xd0, 0x6c),
+        (Some(false), false) => Color32::from_rgb(0xb0, 0x1c, 0x1c),
+        (Some(false), true) => Color32::from_rgb(0xff, 0x8a, 0x80),
+        (None, false) => Color32::from_rgb(0x9a, 0x6a, 0x00),
+        (None, true) => ASSUMED,
+    }
+}
+
+/// Let proportional text fall back to the bundled Hack font, which has the arrows, ‖, ⁻ and the
+/// geometric shapes (▶ ● ◐) that Ubuntu-Light lacks. Call once.
+pub fn install_fonts(ctx: &egui::Context) {
+    let mut fonts = egui::FontDefinitions::default();
+    if fonts.font_data.contains_key("Hack")
+        && let Some(list) = fonts.families.get_mut(&egui::FontFamily::Proportional)
+        && !list.iter().any(|f| f == "Hack")
+    {
+        list.push("Hack".to_owned());
+    }
+    ctx.set_fonts(fonts);
+}
+
+/// Text from the core, rewritten where the bundled fonts have no glyph: combining dots become
+/// primes (q̇ → q', q̈ → q''), superscript letters become ^T / ^m, ℝ becomes R.
+pub fn plain(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '\u{0307}' => out.push('\''),
+            '\u{0308}' => out.push_str("''"),
+            'ᵀ' => out.push_str("^T"),
+            'ᵐ' => out.push_str("^m"),
+            'Ṁ' => out.push_str("M'"),
+            'Ṅ' => out.push_str("N'"),
+            'ℝ' => out.push('R'),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// Apply the light or dark theme with the app's spacing.
+pub fn apply(ctx: &egui::Context, dark: bool) {
+    ctx.set_theme(if dark {
+        egui::Theme::Dark
+    } else {
+        egui::Theme::Light
+    });
+    ctx.all_styles_mut(|s| {
+        s.spacing.item_spacing = egui::vec2(8.0, 5.0);
+        s.spacing.button_padding = egui::vec2(6.0, 3.0);
+        s.spacing.slider_width = 150.0;
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn palette_is_distinct_for_the_first_followers() {
+        // The first nine followers get nine different colours, none of them the leaders' grey.
+        let cs: Vec<Color32> = (0..9).map(follower).collect();
+        for (a, ca) in cs.iter().enumerate() {
+            assert_ne!(*ca, LEADER);
+            for cb in &cs[a + 1..] {
+                assert_ne!(ca, cb);
+            }
+        }
+        // Beyond the palette colours are still produced (no panic, opaque).
+        assert_eq!(follower(5000).a(), 255);
+    }
+
+    #[test]
+    fn plain_rewrites_what_the_fonts_cannot_draw() {
+        // Dots over letters become primes; everything else is kept.
+        assert_eq!(
+            plain("q̇(0) and q̈, J⁻ᵀ, Ṅ_d, ℝᵐ, α1 > ½"),
+            "q'(0) and q'', J⁻^T, N'_d, R^m, α1 > ½"
+        );
+    }
+}

@@ -1,0 +1,365 @@
+//! The browser entry point: runs [`ContainmentApp`] on the page's canvas and tells the page how it is doing.
+//!
+//! `index.html` loads the wasm-bindgen glue, whose `main()` calls [`start`]. eframe's `WebRunner` then drives
+//! the app wrapped in [`WebShell`], which after every frame writes a plain JS object to `window.__containment`
+//! (sim time, playing, fps, real-time factor, digest, rendering backend …) so end-to-end tests read state
+//! instead of guessing from pixels. A panic replaces the loading/crash area's text with the panic message,
+//! so a failure is never a frozen canvas. [`download`] saves bytes through a Blob link (CSV, scenarios).
+
+use std::collections::VecDeque;
+
+use wasm_bindgen::prelude::*;
+
+use super::ContainmentApp;
+
+/// Id of the `<canvas>` in `index.html` that eframe draws on.
+const CANVAS_ID: &str = "the_canvas_id";
+/// Id of the loading text, replaced by the crash message on failure.
+const LOADING_ID: &str = "loading_text";
+/// Name of the `window` property that holds the latest status object.
+const STATUS_KEY: &str = "__containment";
+/// How far back the shell's own fps estimate looks [ms].
+const FPS_WINDOW_MS: f64 = 3000.0;
+
+/// Start the app on the canvas `the_canvas_id`; on failure, show why in the page.
+pub fn start() {
+    // Logs go to the browser console; warnings and errors are what the e2e test watches for.
+    if let Err(e) = eframe::WebLogger::init(log::LevelFilter::Info) {
+        web_sys::console::warn_1(&format!("containment: logger already set: {e}").into());
+    }
+
+    // WebRunner::new installs eframe's panic hook (console.error + summary); ours wraps it to also show the
+    // message in the page, so it must be installed after.
+    let runner = eframe::WebRunner::new();
+    install_panic_display();
+
+    let web_options = eframe::WebOptions {
+        // The 3D view is depth tested (Depth24Plus in its pipeline).
+        depth_buffer: 24,
+        // eframe's default wgpu setup on the web asks for BROWSER_WEBGPU | GL: WebGPU where the browser
+        // offers an adapter, WebGL2 otherwise, with no code of ours choosing.
+        ..Default::default()
+    };
+
+    wasm_bindgen_futures::spawn_local(async move {
+        let canvas = match find_canvas() {
+            Ok(canvas) => canvas,
+            Err(msg) => {
+                show_crash(&msg);
+                return;
+            }
+        };
+        let result = runner
+            .start(
+                canvas,
+                web_options,
+                Box::new(|cc| Ok(Box::new(WebShell::new(cc, ContainmentApp::new(cc))))),
+            )
+            .await;
+        match result {
+            Ok(()) => remove_loading_text(),
+            Err(e) => {
+                let msg = format!("the app could not start: {}", js_error_text(&e));
+                log::error!("{msg}");
+                show_crash(&msg);
+            }
+        }
+    });
+}
+
+/// Offer `bytes` to the user as a file named `filename` (the browser's download prompt or folder).
+///
+/// # Errors
+/// A message naming the DOM step that failed (no document, Blob or object URL refused).
+pub fn download(filename: &str, bytes: &[u8]) -> Result<(), String> {
+    let document = document().ok_or("download: no document")?;
+    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
+    let options = web_sys::BlobPropertyBag::new();
+    options.set_type(mime_type_for(filename));
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options)
+        .map_err(|e| format!("download: could not make a Blob: {}", js_error_text(&e)))?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(|e| {
+        format!(
+            "download: could not make an object URL: {}",
+            js_error_text(&e)
+        )
+    })?;
+    let result = (|| {
+        let anchor: web_sys::HtmlAnchorElement = document
+            .create_element("a")
+            .map_err(|e| js_error_text(&e))?
+            .dyn_into()
+            .map_err(|_| "an <a> element is not an HtmlAnchorElement".to_owned())?;
+        anchor.set_href(&url);
+        anchor.set_download(filename);
+        anchor
+            .style()
+            .set_property("display", "none")
+            .map_err(|e| js_error_text(&e))?;
+        let body = document.body().ok_or("no <body>")?;
+        body.append_child(&anchor).map_err(|e| js_error_text(&e))?;
+        anchor.click();
+        anchor.remove();
+        Ok::<(), String>(())
+    })()
+    .map_err(|e| format!("download: {e}"));
+    // The click has handed the Blob to the browser's download machinery synchronously; the URL can go.
+    if let Err(e) = web_sys::Url::revoke_object_url(&url) {
+        log::warn!(
+            "download: could not revoke the object URL: {}",
+            js_error_text(&e)
+        );
+    }
+    result
+}
+
+/// MIME type for a download, from its extension (browsers use it to pick the default application).
+fn mime_type_for(filename: &str) -> &'static str {
+    let ext = filename
+        .rsplit_once('.')
+        .map(|(_, ext)| ext.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("csv") => "text/csv",
+        Some("json") => "application/json",
+        Some("toml") => "application/toml",
+        Some("svg") => "image/svg+xml",
+        _ => "application/octet-stream",
+    }
+}
+
+/// The app plus what the page needs to know about it: rendering backend and frame timing.
+struct WebShell {
+    app: ContainmentApp,
+    /// "webgpu", "webgl2", or what wgpu reported if it is neither.
+    backend: String,
+    /// The adapter's name as the browser gives it (SwiftShader, ANGLE …).
+    adapter: String,
+    /// Frames drawn so far.
+    frames: u64,
+    /// `performance.now()` of the first frame [ms since navigation].
+    first_frame_ms: Option<f64>,
+    /// `performance.now()` of the first frame whose sim time was past 0 [ms since navigation].
+    first_sim_advance_ms: Option<f64>,
+    /// `performance.now()` of the frames of the last [`FPS_WINDOW_MS`], oldest first [ms], for the shell's own fps.
+    recent_frame_ms: VecDeque<f64>,
+}
+
+impl WebShell {
+    fn new(cc: &eframe::CreationContext<'_>, app: ContainmentApp) -> Self {
+        let (backend, adapter) = match cc.wgpu_render_state.as_ref() {
+            Some(rs) => {
+                let info = rs.adapter.get_info();
+                let backend = match info.backend {
+                    egui_wgpu::wgpu::Backend::BrowserWebGpu => "webgpu".to_owned(),
+                    egui_wgpu::wgpu::Backend::Gl => "webgl2".to_owned(),
+                    other => format!("{other:?}").to_lowercase(),
+                };
+                (backend, info.name)
+            }
+            None => ("none".to_owned(), String::new()),
+        };
+        log::info!("containment: rendering with {backend} ({adapter})");
+        Self {
+            app,
+            backend,
+            adapter,
+            frames: 0,
+            first_frame_ms: None,
+            first_sim_advance_ms: None,
+            recent_frame_ms: VecDeque::new(),
+        }
+    }
+
+    /// Frames per second over the last [`FPS_WINDOW_MS`], as the page sees them (0 before two frames).
+    fn shell_fps(&self) -> f64 {
+        match (self.recent_frame_ms.front(), self.recent_frame_ms.back()) {
+            (Some(first), Some(last)) if last > first => {
+                (self.recent_frame_ms.len() - 1) as f64 * 1000.0 / (last - first)
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Write the status object to `window.__containment` (its fields are listed in `web/e2e.mjs`).
+    fn publish(&mut self, now_ms: f64) {
+        let app = app_status_json(&self.app);
+        if self.first_sim_advance_ms.is_none()
+            && app
+                .get("sim_time_secs")
+                .and_then(|t| t.as_f64())
+                .is_some_and(|t| t > 0.0)
+        {
+            self.first_sim_advance_ms = Some(now_ms);
+        }
+        let mut status = serde_json::json!({
+            "backend": self.backend,
+            "adapter": self.adapter,
+            "frames": self.frames,
+            "first_frame_ms": self.first_frame_ms,
+            "first_sim_advance_ms": self.first_sim_advance_ms,
+            "shell_fps": self.shell_fps(),
+        });
+        if let (Some(obj), serde_json::Value::Object(app)) = (status.as_object_mut(), app) {
+            obj.extend(app);
+        }
+        let Some(window) = web_sys::window() else {
+            return;
+        };
+        // JSON.parse gives the page a plain object (no wasm handles that could dangle).
+        match js_sys::JSON::parse(&status.to_string()) {
+            Ok(value) => {
+                if let Err(e) = js_sys::Reflect::set(&window, &STATUS_KEY.into(), &value) {
+                    log::warn!("could not publish the status: {}", js_error_text(&e));
+                }
+            }
+            Err(e) => log::warn!("could not publish the status: {}", js_error_text(&e)),
+        }
+    }
+}
+
+/// The app's [`super::AppStatus`] as JSON fields; the page sees its field names as they are (`sim_time_secs`,
+/// `playing`, `real_time_factor`, `fps`, `followers`, `last_error`, `digest`, …), which `web/e2e.mjs` reads.
+fn app_status_json(app: &ContainmentApp) -> serde_json::Value {
+    serde_json::to_value(app.status()).unwrap_or_else(|e| {
+        log::warn!("could not serialise the app status: {e}");
+        serde_json::Value::Null
+    })
+}
+
+impl eframe::App for WebShell {
+    fn logic(&mut self, ctx: &egui::Context, frame: &mut eframe::Frame) {
+        self.app.logic(ctx, frame);
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.app.ui(ui, frame);
+        let now_ms = now_ms();
+        self.frames += 1;
+        self.first_frame_ms.get_or_insert(now_ms);
+        self.recent_frame_ms.push_back(now_ms);
+        // Keep at least two timestamps so that a frame rate below 1 / window still reads as a number.
+        while self.recent_frame_ms.len() > 2
+            && self
+                .recent_frame_ms
+                .front()
+                .is_some_and(|&t| now_ms - t > FPS_WINDOW_MS)
+        {
+            self.recent_frame_ms.pop_front();
+        }
+        self.publish(now_ms);
+    }
+
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut self.app)
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.app.save(storage);
+    }
+
+    fn on_exit(&mut self) {
+        self.app.on_exit();
+    }
+
+    fn auto_save_interval(&self) -> std::time::Duration {
+        self.app.auto_save_interval()
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        self.app.clear_color(visuals)
+    }
+
+    fn persist_egui_memory(&self) -> bool {
+        self.app.persist_egui_memory()
+    }
+
+    fn raw_input_hook(&mut self, ctx: &egui::Context, raw_input: &mut egui::RawInput) {
+        self.app.raw_input_hook(ctx, raw_input);
+    }
+}
+
+/// Wrap the current panic hook (eframe's) so a panic also shows its message in the page.
+fn install_panic_display() {
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        previous(info);
+        show_crash(&format!("the app has crashed: {info}"));
+    }));
+}
+
+/// Put `message` into the loading/crash area, make it visible and hide the dead canvas.
+fn show_crash(message: &str) {
+    web_sys::console::error_1(&format!("containment: {message}").into());
+    let Some(document) = document() else { return };
+    if let Some(canvas) = document
+        .get_element_by_id(CANVAS_ID)
+        .and_then(|e| e.dyn_into::<web_sys::HtmlElement>().ok())
+    {
+        // A canvas that no longer updates would look like a working app.
+        canvas.style().set_property("display", "none").ok();
+    }
+    let area = match document.get_element_by_id(LOADING_ID) {
+        Some(area) => area,
+        // The loading text is removed once the app runs: recreate the area for a later panic.
+        None => {
+            let Ok(area) = document.create_element("div") else {
+                return;
+            };
+            area.set_id(LOADING_ID);
+            if let Some(body) = document.body() {
+                body.append_child(&area).ok();
+            }
+            area
+        }
+    };
+    area.set_class_name("crashed");
+    area.set_text_content(None);
+    let heading = document.create_element("p").ok();
+    let detail = document.create_element("pre").ok();
+    if let (Some(heading), Some(detail)) = (heading, detail) {
+        heading.set_text_content(Some(
+            "The app has crashed. The message below is also in the developer console.",
+        ));
+        detail.set_text_content(Some(message));
+        area.append_child(&heading).ok();
+        area.append_child(&detail).ok();
+    } else {
+        area.set_text_content(Some(message));
+    }
+}
+
+/// Remove the loading text once eframe runs.
+fn remove_loading_text() {
+    if let Some(el) = document().and_then(|d| d.get_element_by_id(LOADING_ID)) {
+        el.remove();
+    }
+}
+
+/// The page's canvas, or a message saying what is missing.
+fn find_canvas() -> Result<web_sys::HtmlCanvasElement, String> {
+    document()
+        .ok_or("no document")?
+        .get_element_by_id(CANVAS_ID)
+        .ok_or_else(|| format!("the page has no element with id {CANVAS_ID:?}"))?
+        .dyn_into::<web_sys::HtmlCanvasElement>()
+        .map_err(|_| format!("the element {CANVAS_ID:?} is not a <canvas>"))
+}
+
+fn document() -> Option<web_sys::Document> {
+    web_sys::window()?.document()
+}
+
+/// `performance.now()` [ms since navigation], 0 if the page has no performance clock.
+fn now_ms() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or(0.0, |p| p.now())
+}
+
+/// A JS error or value as readable text.
+fn js_error_text(value: &JsValue) -> String {
+    if let Some(err) = value.dyn_ref::<js_sys::Error>() {
+        return String::from(err.message());
+    }
+    value.as_string().unwrap_or_else(|| format!("{value:?}"))
+}

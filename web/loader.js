@@ -1,0 +1,25 @@
+// Loads the wasm-bindgen output (containment.js + containment_bg.wasm, made by scripts/build-web.sh).
+// Instantiating the module runs the binary's main(), which starts eframe; a failure to even load
+// (no WebAssembly, a missing file) is shown in the page the same way as a crash inside the app.
+import init from './containment.js';
+
+function showLoadFailure(error) {
+    console.error('containment: could not load the app:', error);
+    const area = document.getElementById('loading_text') ?? document.body.appendChild(document.createElement('div'));
+    area.id = 'loading_text';
+    area.className = 'crashed';
+    area.replaceChildren();
+    const heading = document.createElement('p');
+    heading.textContent = 'The app has crashed: it could not be loaded. The message below is also in the developer console.';
+    const detail = document.createElement('pre');
+    detail.textContent = String(error && error.stack ? error.stack : error);
+    area.append(heading, detail);
+    const canvas = document.getElementById('the_canvas_id');
+    if (canvas) canvas.style.display = 'none';
+}
+
+if (typeof WebAssembly !== 'object') {
+    showLoadFailure('this browser has no WebAssembly');
+} else {
+    init().catch(showLoadFailure);
+}
