@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Native end-to-end smoke test: runs the app (target/release/containment, no subcommand) under a fresh Xvfb display
-# for a few seconds, takes a screenshot of the screen, and checks the app is still alive and the picture is not blank.
+# for a few seconds, takes a screenshot of the screen, and checks the app is still alive, the picture is not blank,
+# and a second screenshot 2 s later differs (the simulation is running, the window is not frozen).
 #
 #   scripts/e2e-native.sh        (E2E_OUT=dir, default target/e2e; NATIVE_SECS=8 how long to run;
 #                                 WGPU_BACKEND=gl to use GL on llvmpipe instead of Vulkan on lavapipe)
@@ -96,7 +97,20 @@ COLOURS="$(identify -format %k "$SHOT")"
 say "screenshot $SHOT: $COLOURS distinct colours"
 [ "$COLOURS" -ge "$MIN_COLOURS" ] || die "the screenshot looks blank ($COLOURS colours < $MIN_COLOURS): $SHOT"
 
-# Still alive after the screenshot?
+# A second screenshot a little later must differ: the paper preset plays, so time label, plots and bodies move.
+# (A frozen or hung window would pass the colour check but not this one.)
+sleep 2
+SHOT2="$OUT/native-later.png"
+import -window root "$SHOT2"
+CHANGED="$(compare -metric AE "$SHOT" "$SHOT2" null: 2>&1 || true)"
+CHANGED="${CHANGED%% *}"
+say "pixels changed over 2 s: $CHANGED"
+case "$CHANGED" in
+    '' | *[!0-9.e+]*) die "could not compare the two screenshots: $CHANGED" ;;
+esac
+awk -v c="$CHANGED" 'BEGIN { exit !(c > 0) }' || die "the window did not change in 2 s: is the app frozen or paused? ($SHOT, $SHOT2)"
+
+# Still alive after the screenshots?
 kill -0 "$APP_PID" 2>/dev/null || die "the app died while being screenshot; log: $APP_LOG"
 if [ -s "$STATUS_FILE" ]; then
     say "app status: $(tr -d '\n' <"$STATUS_FILE")"
@@ -105,4 +119,5 @@ if grep -qiE "panicked|\berror\b" "$APP_LOG"; then
     say "note: the app log mentions errors:"
     grep -iE "panicked|\berror\b" "$APP_LOG" | head -n 10
 fi
-say "PASS (software rendering: Mesa ${WGPU_BACKEND:-vulkan (lavapipe)} under Xvfb); screenshot: $SHOT"
+if [ "${WGPU_BACKEND:-}" = gl ]; then RENDERER="GL on Mesa llvmpipe"; else RENDERER="wgpu default, Vulkan on Mesa lavapipe"; fi
+say "PASS (software rendering: $RENDERER, under Xvfb); screenshot: $SHOT"
