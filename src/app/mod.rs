@@ -301,18 +301,14 @@ impl ContainmentApp {
         match Run::new(&scenario, HISTORY_BYTES) {
             Ok(run) => {
                 let nf = run.sim().num_followers();
-                self.topo = TopologyEditor::new(&run);
-                self.run = run;
+                self.install_run(run);
                 self.original = scenario;
                 self.source = source.to_owned();
-                self.scrub = None;
                 self.gain_target = None;
                 self.gain_error = None;
-                self.check_dirty = true;
                 self.plot_followers = (0..nf.min(DEFAULT_PLOTTED)).collect();
                 self.error = None;
                 self.notice = Some(format!("loaded {source}"));
-                self.stepper.reset();
                 self.settings.view3d.request_fit();
                 Ok(())
             }
@@ -361,15 +357,21 @@ impl ContainmentApp {
         let s = self.run.sim().scenario().clone();
         match Run::new(&s, HISTORY_BYTES) {
             Ok(run) => {
-                self.run = run;
-                self.scrub = None;
-                self.stepper.reset();
-                self.topo = TopologyEditor::new(&self.run);
-                self.check_dirty = true;
+                self.install_run(run);
                 self.error = None;
             }
             Err(r) => self.error = Some(theme::plain(&format!("could not restart: {r}"))),
         }
+    }
+
+    /// Replace the run (reset or new dt): drop the scrub position, the stepper's backlog and the
+    /// pending topology edits, and recompute the checks.
+    fn install_run(&mut self, run: Run) {
+        self.run = run;
+        self.scrub = None;
+        self.stepper.reset();
+        self.topo = TopologyEditor::new(&self.run);
+        self.check_dirty = true;
     }
 
     fn set_dt(&mut self, dt: f64) {
@@ -377,11 +379,7 @@ impl ContainmentApp {
         s.integration.dt_secs = dt;
         match Run::new(&s, HISTORY_BYTES) {
             Ok(run) => {
-                self.run = run;
-                self.scrub = None;
-                self.stepper.reset();
-                self.topo = TopologyEditor::new(&self.run);
-                self.check_dirty = true;
+                self.install_run(run);
                 self.notice = Some(format!("dt = {dt} s: the run restarted at t = 0"));
             }
             Err(r) => self.error = Some(theme::plain(&format!("dt = {dt} s was refused:\n{r}"))),
