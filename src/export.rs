@@ -1,6 +1,7 @@
 //! Exports of a run that need no file system: the trajectory as CSV text and the run summary as
 //! JSON data. The CLI writes them to files; the app offers them as downloads.
 
+use crate::digest;
 use crate::sim::Run;
 use crate::sim::metrics::coordinate_names;
 use serde::Serialize;
@@ -130,6 +131,11 @@ pub struct RunSummary {
     pub error: Option<String>,
     /// One entry per follower.
     pub followers: Vec<FollowerSummary>,
+    /// FNV-1a 64 over the bit patterns of the final state `[Q_F, Q̇_F, ν]`, 16 hex digits
+    /// ([`crate::digest::state_digest`]): equal in two runs only if every bit of the state is.
+    pub state_digest: String,
+    /// FNV-1a 64 of `trajectory.csv`'s bytes, 16 hex digits ([`crate::digest::csv_fnv1a`]).
+    pub trajectory_csv_fnv1a: String,
 }
 
 /// Build the summary of a run. `wall_secs` is measured by the caller (the core has no clock).
@@ -177,5 +183,11 @@ pub fn summary(run: &Run, wall_secs: f64, error: Option<String>) -> RunSummary {
         completed: error.is_none(),
         error,
         followers,
+        state_digest: digest::hex(digest::state_digest(sim.state())),
+        trajectory_csv_fnv1a: match digest::csv_fnv1a(run) {
+            Ok((h, _)) => digest::hex(h),
+            // Unreachable with the in-memory sink; an empty digest cannot match any real one.
+            Err(_) => String::new(),
+        },
     }
 }

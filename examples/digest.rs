@@ -1,0 +1,58 @@
+//! Print the bit-level digests of runs as JSON, one object per scenario, for comparing builds
+//! (scripts/e2e-web.sh compares them with the web build's `containment_run_digest`).
+//!
+//!   cargo run --release --no-default-features --example digest -- [--steps N] NAME[@SECS]...
+//!
+//! NAME is a preset or `swarm-auv-N` / `swarm-di-N`; `@SECS` replaces its horizon (as `--t-end`);
+//! `--steps N` runs every NAME to exactly N steps instead. Exit 2 on a bad argument.
+
+use containment::digest;
+
+fn main() -> std::process::ExitCode {
+    match run(std::env::args().skip(1).collect()) {
+        Ok(json) => {
+            println!("{json}");
+            std::process::ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("digest: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+fn run(args: Vec<String>) -> Result<String, String> {
+    let mut steps: Option<u64> = None;
+    let mut specs = Vec::new();
+    let mut it = args.into_iter();
+    while let Some(a) = it.next() {
+        if a == "--steps" {
+            let n = it.next().ok_or("--steps needs a number")?;
+            steps = Some(n.parse().map_err(|e| format!("--steps {n}: {e}"))?);
+        } else {
+            specs.push(a);
+        }
+    }
+    if specs.is_empty() {
+        return Err("usage: digest [--steps N] NAME[@SECS]...".into());
+    }
+    let mut out = Vec::new();
+    for spec in specs {
+        let (name, secs) = match spec.split_once('@') {
+            Some((name, secs)) => {
+                let secs: f64 = secs.parse().map_err(|e| format!("{spec}: {e}"))?;
+                (name, Some(secs))
+            }
+            None => (spec.as_str(), None),
+        };
+        let scenario =
+            digest::named_scenario(name).ok_or_else(|| format!("no scenario {name:?}"))?;
+        let d = match steps {
+            Some(n) => digest::run_digest_steps(&scenario, n),
+            None => digest::run_digest(&scenario, secs),
+        }
+        .map_err(|e| format!("{spec}: {e}"))?;
+        out.push(serde_json::json!({ "spec": spec, "digest": d }));
+    }
+    serde_json::to_string_pretty(&out).map_err(|e| e.to_string())
+}
