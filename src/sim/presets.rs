@@ -6,6 +6,9 @@ use super::leaders::SineTerm;
 use super::models::{AuvParams, DisturbanceFrame, TwoLinkParams};
 use super::scenario::*;
 
+pub mod swarm;
+pub use swarm::{SwarmError, SwarmGraph, SwarmModel, SwarmSpec};
+
 /// A named preset.
 #[derive(Clone, Copy, Debug)]
 pub struct Preset {
@@ -299,93 +302,128 @@ pub fn demo_2d() -> Scenario {
     }
 }
 
-/// Plant used by every follower of a generated swarm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SwarmModel {
-    /// 3-D point masses (dim 3), masses spread ±20 % around 31.9 kg.
-    DoubleIntegrator,
-    /// REMUS 100 AUVs (dim 6), masses spread ±20 %.
-    Auv,
-}
-
 /// A generated network: `n` followers behind the paper's four helix leaders, on a sparse random
 /// connected graph (a ring lattice with two neighbours each side plus `n / 10` random chords,
 /// seeded), every 10th follower linked to a leader. Assumption 5 holds by construction.
+/// The [`SwarmSpec`] generator for `{ followers: n, leaders: 4, graph: RingLattice { k: 2 } }`
+/// with the original every-10th leader links and unit weights, under this function's original
+/// name and description: bit-identical to it (the benchmark, tests and digests rely on that).
 pub fn swarm(n: usize, model: SwarmModel, seed: u64) -> Scenario {
-    use rand_core::{RngCore, SeedableRng};
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-    let mut unit = move || super::disturbance::uniform_pm1(rng.next_u64());
     let n = n.max(1);
-    let m = match model {
-        SwarmModel::DoubleIntegrator => 3,
-        SwarmModel::Auv => 6,
+    let spec = SwarmSpec {
+        followers: n,
+        leaders: 4,
+        graph: SwarmGraph::RingLattice { k: 2 },
+        model,
+        seed,
     };
-    let mut base = match model {
-        SwarmModel::DoubleIntegrator => paper_double(),
-        SwarmModel::Auv => paper(),
-    };
-    let name = |i: usize| format!("F{}", i + 1);
-    base.followers = (0..n)
-        .map(|i| {
-            let scale = 1.0 + 0.2 * unit();
-            let model = match model {
-                SwarmModel::DoubleIntegrator => ModelSpec::DoubleIntegrator { mass: 31.9 * scale },
-                SwarmModel::Auv => {
-                    let d = AuvParams::default();
-                    ModelSpec::Auv {
-                        params: AuvParams {
-                            mass: d.mass * scale,
-                            ..d
-                        },
-                    }
-                }
-            };
-            FollowerSpec {
-                name: name(i),
-                model,
-                q0: pad(&[1.5 * unit(), 1.5 * unit(), 0.5 + 0.5 * unit()], m),
-                qd0: None,
-                gains: GainOverride::default(),
-            }
-        })
-        .collect();
-    let mut edges = Vec::new();
-    if n > 1 {
-        for i in 0..n {
-            for hop in 1..=2usize.min((n - 1) / 2).max(1) {
-                let j = (i + hop) % n;
-                // Avoid listing a ring edge twice in tiny rings.
-                if j != i && (n > 2 * hop || i < j) {
-                    edges.push(EdgeSpec::new(&name(i), &name(j)));
-                }
-            }
-        }
-    }
-    let mut seen: std::collections::HashSet<(usize, usize)> = edges
-        .iter()
-        .filter_map(|e| {
-            Some((
-                e.from[1..].parse::<usize>().ok()? - 1,
-                e.to[1..].parse::<usize>().ok()? - 1,
-            ))
-        })
-        .map(|(a, b)| (a.min(b), a.max(b)))
-        .collect();
-    for _ in 0..n / 10 {
-        let a = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
-        let b = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
-        if a != b && seen.insert((a.min(b), a.max(b))) {
-            edges.push(EdgeSpec::new(&name(a), &name(b)));
-        }
-    }
-    for (k, i) in (0..n).step_by(10).enumerate() {
-        edges.push(EdgeSpec::new(&format!("L{}", k % 4 + 1), &name(i)));
-    }
-    base.edges = edges;
-    base.name = format!("swarm-{n}");
-    base.description = format!(
+    let mut s = swarm::legacy(&spec);
+    s.name = format!("swarm-{n}");
+    s.description = format!(
         "{n} followers ({model:?}) behind the paper's four helix leaders on a sparse random connected graph (seed {seed})."
     );
-    base.assumed = vec!["Generated network, not from the paper".into()];
-    base
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `swarm` generator as it was before `SwarmSpec` (commit e8dbff4), kept verbatim as the
+    /// reference for the bit-identity test below.
+    fn swarm_before_spec(n: usize, model: SwarmModel, seed: u64) -> Scenario {
+        use rand_core::{RngCore, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+        let mut unit = move || super::super::disturbance::uniform_pm1(rng.next_u64());
+        let n = n.max(1);
+        let m = match model {
+            SwarmModel::DoubleIntegrator => 3,
+            _ => 6,
+        };
+        let mut base = match model {
+            SwarmModel::DoubleIntegrator => paper_double(),
+            _ => paper(),
+        };
+        let name = |i: usize| format!("F{}", i + 1);
+        base.followers = (0..n)
+            .map(|i| {
+                let scale = 1.0 + 0.2 * unit();
+                let model = match model {
+                    SwarmModel::DoubleIntegrator => {
+                        ModelSpec::DoubleIntegrator { mass: 31.9 * scale }
+                    }
+                    _ => {
+                        let d = AuvParams::default();
+                        ModelSpec::Auv {
+                            params: AuvParams {
+                                mass: d.mass * scale,
+                                ..d
+                            },
+                        }
+                    }
+                };
+                FollowerSpec {
+                    name: name(i),
+                    model,
+                    q0: pad(&[1.5 * unit(), 1.5 * unit(), 0.5 + 0.5 * unit()], m),
+                    qd0: None,
+                    gains: GainOverride::default(),
+                }
+            })
+            .collect();
+        let mut edges = Vec::new();
+        if n > 1 {
+            for i in 0..n {
+                for hop in 1..=2usize.min((n - 1) / 2).max(1) {
+                    let j = (i + hop) % n;
+                    if j != i && (n > 2 * hop || i < j) {
+                        edges.push(EdgeSpec::new(&name(i), &name(j)));
+                    }
+                }
+            }
+        }
+        let mut seen: std::collections::HashSet<(usize, usize)> = edges
+            .iter()
+            .filter_map(|e| {
+                Some((
+                    e.from[1..].parse::<usize>().ok()? - 1,
+                    e.to[1..].parse::<usize>().ok()? - 1,
+                ))
+            })
+            .map(|(a, b)| (a.min(b), a.max(b)))
+            .collect();
+        for _ in 0..n / 10 {
+            let a = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
+            let b = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
+            if a != b && seen.insert((a.min(b), a.max(b))) {
+                edges.push(EdgeSpec::new(&name(a), &name(b)));
+            }
+        }
+        for (k, i) in (0..n).step_by(10).enumerate() {
+            edges.push(EdgeSpec::new(&format!("L{}", k % 4 + 1), &name(i)));
+        }
+        base.edges = edges;
+        base.name = format!("swarm-{n}");
+        base.description = format!(
+            "{n} followers ({model:?}) behind the paper's four helix leaders on a sparse random connected graph (seed {seed})."
+        );
+        base.assumed = vec!["Generated network, not from the paper".into()];
+        base
+    }
+
+    #[test]
+    fn swarm_via_the_spec_is_identical_to_the_original_generator() {
+        // The bench, the CG test and any golden digest call `swarm`: moving it onto SwarmSpec must
+        // not change a single bit of the scenario, for tiny rings (n = 1, 2, 3, 5) and large ones.
+        for model in [SwarmModel::DoubleIntegrator, SwarmModel::Auv] {
+            for n in [0, 1, 2, 3, 4, 5, 9, 10, 11, 57, 1000, 4321] {
+                for seed in [0, 7, 12345] {
+                    let new = swarm(n, model, seed);
+                    let old = swarm_before_spec(n, model, seed);
+                    assert!(new == old, "n = {n}, {model:?}, seed {seed}");
+                    assert_eq!(new.to_json(), old.to_json());
+                }
+            }
+        }
+    }
 }

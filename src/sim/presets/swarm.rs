@@ -1,0 +1,770 @@
+//! Generated swarms: N followers of one model behind L moving leaders, on a sparse graph that
+//! satisfies Assumption 5 by construction. A [`SwarmSpec`] (serde, so the app can persist the
+//! form) is turned into a plain [`Scenario`] by [`SwarmSpec::build`]; the scenario is then
+//! validated and run like any other.
+//!
+//! Data flow: the seeded generator draws every follower's mass scale and start position (in
+//! that order, follower by follower), then the graph is built — a ring lattice with seeded
+//! chords, or a random geometric graph found with a uniform grid of buckets (O(N) for a fixed
+//! `radius`), made connected by Borůvka rounds that add, for each component, the shortest link
+//! to another component — and finally every 3rd follower is linked to a leader and,
+//! where the graph is dense, the weights are scaled so the loops stay stable at the preset dt.
+
+use serde::{Deserialize, Serialize};
+
+use super::{arms, pad, paper, paper_double};
+use crate::sim::leaders::SineTerm;
+use crate::sim::models::{AuvParams, TwoLinkParams};
+use crate::sim::scenario::{
+    EdgeSpec, FollowerSpec, GainOverride, LeaderSpec, ModelSpec, MotionSpec, Scenario,
+};
+
+/// Largest number of followers a spec may ask for.
+pub const MAX_FOLLOWERS: usize = 1_000_000;
+/// Largest number of leaders a spec may ask for.
+pub const MAX_LEADERS: usize = 64;
+/// Largest ring-lattice half-degree k.
+pub const MAX_RING_K: usize = 50;
+/// Range of the geometric radius [mean follower spacings].
+pub const RADIUS_RANGE: std::ops::RangeInclusive<f64> = 1.0..=5.0;
+/// Every 3rd follower (by index) of a [`SwarmSpec`] swarm hears a leader: with the original
+/// every-10th the smallest eigenvalue of L_B of a 50-follower geometric graph is ~0.007-0.07
+/// and the paper's gains then leave the followers drifting out of the hull; with every 3rd it
+/// is ~0.15-0.3 and they are contained within ~35 s.
+const SPEC_LEADER_LINK_EVERY: usize = 3;
+/// The original `presets::swarm`'s leader links: every 10th follower.
+const LEGACY_LEADER_LINK_EVERY: usize = 10;
+/// Largest weighted degree d_i + b_i of a 3-D swarm follower: above it every weight is scaled
+/// down (a 50-AUV geometric swarm with degree 15 hits the pitch singularity within 15 ms at
+/// dt = 1 ms; scaled to 10 it converges). A ring lattice with k = 2 stays below it.
+const MAX_DEGREE_3D: f64 = 10.0;
+
+/// Plant used by every follower of a generated swarm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SwarmModel {
+    /// 3-D point masses (dim 3), masses spread ±20 % around 31.9 kg.
+    DoubleIntegrator,
+    /// Planar two-link arms with gravity in joint space (dim 2), masses and inertias ±20 %, with
+    /// the `arms` preset's gains and dt. Known limit: with those gains a 50-arm swarm's ‖E1‖
+    /// falls for ~10-20 s and then grows again (the network's small λ_min(L_B) against the arm's
+    /// large inertia leaves (k_s+1)·λ_min(M⁻¹L_B)·(α1+α2) > α1·α2 barely met); random geometric
+    /// arm swarms are not contained.
+    TwoLinkArm,
+    /// REMUS 100 AUVs (dim 6), masses spread ±20 %.
+    Auv,
+}
+
+impl SwarmModel {
+    /// All models, in menu order.
+    pub const ALL: [SwarmModel; 3] = [Self::DoubleIntegrator, Self::TwoLinkArm, Self::Auv];
+
+    /// Configuration dimension m of the model.
+    pub fn dim(self) -> usize {
+        match self {
+            Self::DoubleIntegrator => 3,
+            Self::TwoLinkArm => 2,
+            Self::Auv => 6,
+        }
+    }
+
+    /// Short name for scenario names and command lines ("double", "arm", "auv").
+    pub fn slug(self) -> &'static str {
+        match self {
+            Self::DoubleIntegrator => "double",
+            Self::TwoLinkArm => "arm",
+            Self::Auv => "auv",
+        }
+    }
+
+    /// Parse a [`Self::slug`] (also accepts "double_integrator", "di", "two_link_arm", "arms").
+    pub fn from_slug(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "double" | "di" | "double_integrator" | "double-integrator" => {
+                Some(Self::DoubleIntegrator)
+            }
+            "arm" | "arms" | "two_link_arm" | "two-link-arm" => Some(Self::TwoLinkArm),
+            "auv" | "auvs" => Some(Self::Auv),
+            _ => None,
+        }
+    }
+
+    /// Label for menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::DoubleIntegrator => "3-D double integrators",
+            Self::TwoLinkArm => "two-link arms (joint space)",
+            Self::Auv => "REMUS 100 AUVs (6 DOF)",
+        }
+    }
+
+    /// Number of position coordinates the graph geometry uses (3, or 2 for the arm's joints).
+    fn geometry_dims(self) -> usize {
+        self.dim().min(3)
+    }
+
+    /// The box followers start in: centre and half-widths per geometry coordinate.
+    fn region(self) -> ([f64; 3], [f64; 3]) {
+        match self {
+            // [-1.5, 1.5]² × [0, 1] m around the leaders' rectangle (as the original `swarm`).
+            Self::DoubleIntegrator | Self::Auv => ([0.0, 0.0, 0.5], [1.5, 1.5, 0.5]),
+            // Joint space [rad] around the leaders' square (as the `arms` preset's starts).
+            Self::TwoLinkArm => ([0.6, 0.7, 0.0], [0.9, 0.9, 0.0]),
+        }
+    }
+}
+
+/// The follower graph of a generated swarm.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SwarmGraph {
+    /// Followers on a ring, each linked to its `k` nearest ring neighbours on each side, plus
+    /// N/10 seeded random chords (small-world). Ignores the followers' positions.
+    RingLattice {
+        /// Neighbours on each side (1..=50) (default: 2).
+        k: usize,
+    },
+    /// Followers linked when closer than `radius` (in the geometry coordinates: x, y, z, or the
+    /// arm's two joint angles), then made connected by the shortest links between components.
+    RandomGeometric {
+        /// Connection radius in mean follower spacings (V/N)^(1/d) of the start region, so the
+        /// mean degree stays the same for any N (1.5: about 14 neighbours in 3-D, 7 in 2-D)
+        /// (range 1..=5) (default: 1.5). Below ~1.2 the graph is near its percolation threshold,
+        /// L_B is ill-conditioned and the paper's gains may let followers drift out of the hull.
+        radius: f64,
+    },
+}
+
+impl SwarmGraph {
+    /// Label for menus.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Self::RingLattice { .. } => "ring lattice + chords",
+            Self::RandomGeometric { .. } => "random geometric",
+        }
+    }
+}
+
+/// A generated swarm: what the app's "Swarm…" form edits.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SwarmSpec {
+    /// Number of followers N (1..=1,000,000) (default: 1,000).
+    pub followers: usize,
+    /// Number of leaders L (1..=64) (default: 4). Four leaders are the paper's.
+    pub leaders: usize,
+    /// The follower graph (default: ring lattice, k = 2).
+    pub graph: SwarmGraph,
+    /// The followers' plant (default: double integrators).
+    pub model: SwarmModel,
+    /// Seed of the generator: masses, start positions, chords (default: 1). The disturbance keeps
+    /// the base preset's seed, as the original `swarm` did.
+    pub seed: u64,
+}
+
+impl Default for SwarmSpec {
+    fn default() -> Self {
+        Self {
+            followers: 1000,
+            leaders: 4,
+            graph: SwarmGraph::RingLattice { k: 2 },
+            model: SwarmModel::DoubleIntegrator,
+            seed: 1,
+        }
+    }
+}
+
+/// Why a [`SwarmSpec`] cannot be built; the message names the field and the allowed range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct SwarmError {
+    /// The field at fault ("followers", "leaders", "graph.k", "graph.radius").
+    pub field: &'static str,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl SwarmSpec {
+    /// Check the spec's ranges.
+    pub fn check(&self) -> Result<(), SwarmError> {
+        let err = |field, message: String| Err(SwarmError { field, message });
+        if !(1..=MAX_FOLLOWERS).contains(&self.followers) {
+            return err(
+                "followers",
+                format!("is {}; use 1 to {MAX_FOLLOWERS}", self.followers),
+            );
+        }
+        if !(1..=MAX_LEADERS).contains(&self.leaders) {
+            return err(
+                "leaders",
+                format!("is {}; use 1 to {MAX_LEADERS}", self.leaders),
+            );
+        }
+        match self.graph {
+            SwarmGraph::RingLattice { k } if !(1..=MAX_RING_K).contains(&k) => err(
+                "graph.k",
+                format!("is {k}; use 1 to {MAX_RING_K} neighbours on each side"),
+            ),
+            SwarmGraph::RandomGeometric { radius }
+                if !(radius.is_finite() && RADIUS_RANGE.contains(&radius)) =>
+            {
+                err(
+                    "graph.radius",
+                    format!(
+                        "is {radius}; use {} to {} mean follower spacings",
+                        RADIUS_RANGE.start(),
+                        RADIUS_RANGE.end()
+                    ),
+                )
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A short scenario name, e.g. "swarm-1000-auv-geo".
+    pub fn name(&self) -> String {
+        let g = match self.graph {
+            SwarmGraph::RingLattice { .. } => "ring",
+            SwarmGraph::RandomGeometric { .. } => "geo",
+        };
+        format!(
+            "swarm-{}-{}-{g}-L{}",
+            self.followers,
+            self.model.slug(),
+            self.leaders
+        )
+    }
+
+    /// The geometric graph's connection radius in the geometry coordinates [m or rad], if any.
+    pub fn geometric_radius(&self) -> Option<f64> {
+        let SwarmGraph::RandomGeometric { radius } = self.graph else {
+            return None;
+        };
+        let gd = self.model.geometry_dims();
+        let (_, half) = self.model.region();
+        let volume: f64 = half.iter().take(gd).map(|h| 2.0 * h).product();
+        Some(radius * (volume / self.followers.max(1) as f64).powf(1.0 / gd as f64))
+    }
+
+    /// Build the scenario (not yet validated; [`crate::sim::validate`] does that as usual).
+    pub fn build(&self) -> Result<Scenario, SwarmError> {
+        self.check()?;
+        Ok(generate(self, SPEC_LEADER_LINK_EVERY, true))
+    }
+}
+
+/// The generator behind [`SwarmSpec::build`] (ranges already checked; k and radius must be in
+/// range): every `leader_every`-th follower hears a leader; `limit_degree` scales the weights
+/// down where the followers' loops would get too stiff for the preset's dt.
+fn generate(spec: &SwarmSpec, leader_every: usize, limit_degree: bool) -> Scenario {
+    use rand_core::{RngCore, SeedableRng};
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(spec.seed);
+    let mut unit = move || crate::sim::disturbance::uniform_pm1(rng.next_u64());
+    let n = spec.followers.max(1);
+    let model = spec.model;
+    let m = model.dim();
+    let mut base = match model {
+        SwarmModel::DoubleIntegrator => paper_double(),
+        SwarmModel::TwoLinkArm => arms(),
+        SwarmModel::Auv => paper(),
+    };
+    base.leaders = leaders(model, spec.leaders);
+    let name = |i: usize| format!("F{}", i + 1);
+    let (centre, half) = model.region();
+    let gd = model.geometry_dims();
+    let mut positions: Vec<[f64; 3]> = Vec::with_capacity(n);
+    base.followers = (0..n)
+        .map(|i| {
+            let scale = 1.0 + 0.2 * unit();
+            let model_spec = match model {
+                SwarmModel::DoubleIntegrator => ModelSpec::DoubleIntegrator { mass: 31.9 * scale },
+                SwarmModel::Auv => {
+                    let d = AuvParams::default();
+                    ModelSpec::Auv {
+                        params: AuvParams {
+                            mass: d.mass * scale,
+                            ..d
+                        },
+                    }
+                }
+                SwarmModel::TwoLinkArm => {
+                    let d = TwoLinkParams::default();
+                    ModelSpec::TwoLinkArm {
+                        params: TwoLinkParams {
+                            m1: d.m1 * scale,
+                            m2: d.m2 * scale,
+                            i1: d.i1 * scale,
+                            i2: d.i2 * scale,
+                            ..d
+                        },
+                    }
+                }
+            };
+            // Drawn in coordinate order (x, y, then z) as the original `swarm` did.
+            let mut p = [0.0; 3];
+            for (k, v) in p.iter_mut().enumerate().take(gd) {
+                *v = centre[k] + half[k] * unit();
+            }
+            positions.push(p);
+            FollowerSpec {
+                name: name(i),
+                model: model_spec,
+                q0: pad(&p[..gd], m),
+                qd0: None,
+                gains: GainOverride::default(),
+            }
+        })
+        .collect();
+
+    let pairs = match spec.graph {
+        SwarmGraph::RingLattice { k } => ring_lattice(n, k, &mut unit),
+        SwarmGraph::RandomGeometric { .. } => {
+            let radius = spec.geometric_radius().unwrap_or(1.0);
+            let mut pairs = geometric_pairs(&positions, gd, radius);
+            connect_components(&positions, gd, radius, &mut pairs);
+            pairs
+        }
+    };
+    let mut edges: Vec<EdgeSpec> = pairs
+        .iter()
+        .map(|&(a, b)| EdgeSpec::new(&name(a), &name(b)))
+        .collect();
+    let nl = base.leaders.len().max(1);
+    match spec.graph {
+        SwarmGraph::RingLattice { .. } => {
+            for (k, i) in (0..n).step_by(leader_every.max(1)).enumerate() {
+                edges.push(EdgeSpec::new(&format!("L{}", k % nl + 1), &name(i)));
+            }
+        }
+        SwarmGraph::RandomGeometric { .. } => {
+            // Spatially meaningful: a follower hears the leader nearest to it at t = 0.
+            let lp: Vec<[f64; 3]> = base.leaders.iter().map(|l| leader_start(l, gd)).collect();
+            for i in (0..n).step_by(leader_every.max(1)) {
+                let p = positions.get(i).copied().unwrap_or_default();
+                let nearest = lp
+                    .iter()
+                    .enumerate()
+                    .map(|(l, q)| (dist2(&p, q, gd), l))
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map_or(0, |(_, l)| l);
+                edges.push(EdgeSpec::new(&format!("L{}", nearest + 1), &name(i)));
+            }
+        }
+    }
+    if limit_degree {
+        let max_degree = match model {
+            SwarmModel::TwoLinkArm => ARM_PRESET_DEGREE,
+            SwarmModel::DoubleIntegrator | SwarmModel::Auv => MAX_DEGREE_3D,
+        };
+        limit_weighted_degree(&mut edges, n, max_degree);
+    }
+    base.edges = edges;
+    base.name = spec.name();
+    let graph = match spec.graph {
+        SwarmGraph::RingLattice { k } => format!("a ring lattice (±{k}) with N/10 seeded chords"),
+        SwarmGraph::RandomGeometric { radius } => {
+            format!("a random geometric graph (radius {radius} mean spacings), made connected")
+        }
+    };
+    base.description = format!(
+        "{n} generated followers ({}) behind {} moving leaders on {graph}; every {leader_every}th follower hears a leader (seed {}).",
+        model.label(),
+        spec.leaders,
+        spec.seed
+    );
+    base.assumed = vec!["Generated network, not from the paper".into()];
+    base
+}
+
+/// Largest weighted degree d_i + b_i of an arm swarm follower: what the `arms` preset's
+/// stiffest follower has (ring plus a leader).
+const ARM_PRESET_DEGREE: f64 = 3.0;
+
+/// The controller's linear gain on a follower grows with its weighted degree, so a dense graph
+/// makes the loop stiff: the arm (smallest inertia eigenvalue ~0.07 kg·m²) is stable at the
+/// `arms` preset's dt = 0.2 ms up to degree ~3, the AUV at dt = 1 ms up to ~10. Scale every
+/// weight by `max_degree / (largest degree)` when that is exceeded. A uniform scale leaves
+/// Lemma 1's W = −L_B⁻¹ L_L, and so the equilibria, unchanged.
+fn limit_weighted_degree(edges: &mut [EdgeSpec], n: usize, max_degree: f64) {
+    let mut degree = vec![0.0f64; n];
+    for e in edges.iter() {
+        for end in [&e.from, &e.to] {
+            if let Some(d) = end
+                .strip_prefix('F')
+                .and_then(|k| k.parse::<usize>().ok())
+                .and_then(|k| degree.get_mut(k.wrapping_sub(1)))
+            {
+                *d += e.weight;
+            }
+        }
+    }
+    let max = degree.iter().copied().fold(0.0, f64::max);
+    if max > max_degree {
+        let w = max_degree / max;
+        edges.iter_mut().for_each(|e| e.weight *= w);
+    }
+}
+
+/// L leaders. For the 3-D models: the paper's inclined rectangle for L = 4, otherwise L points
+/// on the circle through its corners, on the same inclined plane z = x + 0.5 (from L = 5 on,
+/// alternately 0.2 m above and below it, so the hull has volume), all moving on the paper's
+/// helix. For the arm: the corners of a joint-space circle through the `arms` preset's square,
+/// all sweeping that preset's sinusoids.
+fn leaders(model: SwarmModel, count: usize) -> Vec<LeaderSpec> {
+    use std::f64::consts::{FRAC_PI_4, PI};
+    let m = model.dim();
+    let corner = |l: usize| {
+        let a = 3.0 * FRAC_PI_4 + 2.0 * PI * l as f64 / count.max(1) as f64;
+        (libm::cos(a), libm::sin(a))
+    };
+    (0..count)
+        .map(|l| {
+            let motion = match model {
+                SwarmModel::DoubleIntegrator | SwarmModel::Auv => {
+                    let p = if count == 4 {
+                        super::PAPER_LEADERS.get(l).copied().unwrap_or_default()
+                    } else {
+                        let (c, s) = corner(l);
+                        let r = std::f64::consts::FRAC_1_SQRT_2;
+                        let lift = match (count >= 5, l % 2) {
+                            (false, _) => 0.0,
+                            (true, 0) => 0.2,
+                            (true, _) => -0.2,
+                        };
+                        [r * c, r * s, r * c + 0.5 + lift]
+                    };
+                    MotionSpec::PaperHelix { q0: pad(&p, m) }
+                }
+                SwarmModel::TwoLinkArm => {
+                    let (c, s) = corner(l);
+                    let r = 0.4 * std::f64::consts::SQRT_2;
+                    MotionSpec::Sinusoids {
+                        q0: vec![0.6 + r * c, 0.7 + r * s],
+                        v: None,
+                        terms: vec![
+                            SineTerm {
+                                coord: 0,
+                                amplitude: 0.4,
+                                omega_rad_s: 0.3,
+                                phase_rad: 0.0,
+                            },
+                            SineTerm {
+                                coord: 1,
+                                amplitude: 0.3,
+                                omega_rad_s: 0.2,
+                                phase_rad: 1.0,
+                            },
+                        ],
+                    }
+                }
+            };
+            LeaderSpec {
+                name: format!("L{}", l + 1),
+                motion,
+            }
+        })
+        .collect()
+}
+
+/// A leader's geometry coordinates at t = 0.
+fn leader_start(l: &LeaderSpec, gd: usize) -> [f64; 3] {
+    let mut p = [0.0; 3];
+    let (q0, terms): (&[f64], &[SineTerm]) = match &l.motion {
+        MotionSpec::Static { q } => (q, &[]),
+        MotionSpec::ConstantVelocity { q0, .. } | MotionSpec::PaperHelix { q0 } => (q0, &[]),
+        MotionSpec::Sinusoids { q0, terms, .. } => (q0, terms),
+    };
+    for (k, v) in p.iter_mut().enumerate().take(gd) {
+        *v = q0.get(k).copied().unwrap_or(0.0);
+    }
+    for t in terms {
+        if let Some(v) = p.get_mut(t.coord).filter(|_| t.coord < gd) {
+            *v += t.amplitude * libm::sin(t.phase_rad);
+        }
+    }
+    p
+}
+
+fn dist2(a: &[f64; 3], b: &[f64; 3], gd: usize) -> f64 {
+    (0..gd).map(|k| (a[k] - b[k]) * (a[k] - b[k])).sum()
+}
+
+/// Ring lattice ±k plus n/10 seeded chords, as follower index pairs (the original `swarm`'s
+/// graph and random-draw order for k = 2).
+fn ring_lattice(n: usize, k: usize, unit: &mut impl FnMut() -> f64) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    if n > 1 {
+        for i in 0..n {
+            for hop in 1..=k.min((n - 1) / 2).max(1) {
+                let j = (i + hop) % n;
+                // Avoid listing a ring edge twice in tiny rings.
+                if j != i && (n > 2 * hop || i < j) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+    }
+    let mut seen: std::collections::HashSet<(usize, usize)> =
+        pairs.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+    for _ in 0..n / 10 {
+        let a = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
+        let b = ((unit() + 1.0) * 0.5 * n as f64) as usize % n;
+        if a != b && seen.insert((a.min(b), a.max(b))) {
+            pairs.push((a, b));
+        }
+    }
+    pairs
+}
+
+/// Uniform buckets over the points' bounding box, cells at least `cell` wide, stored as CSR
+/// (cell → point indices), so neighbour queries look at 3^d cells.
+struct Grid {
+    gd: usize,
+    lo: [f64; 3],
+    cell: f64,
+    dims: [usize; 3],
+    starts: Vec<usize>,
+    items: Vec<usize>,
+}
+
+impl Grid {
+    fn new(points: &[[f64; 3]], gd: usize, min_cell: f64) -> Self {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for k in 0..gd {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        for k in 0..3 {
+            if k >= gd || !lo[k].is_finite() {
+                lo[k] = 0.0;
+                hi[k] = 0.0;
+            }
+        }
+        // At most ~2 cells per point, whatever the radius, so memory stays O(N).
+        let volume: f64 = (0..gd).map(|k| (hi[k] - lo[k]).max(1e-9)).product();
+        let cap_cell = (volume / (2.0 * points.len().max(1) as f64)).powf(1.0 / gd as f64);
+        let cell = min_cell.max(cap_cell).max(1e-9);
+        let mut dims = [1usize; 3];
+        for k in 0..gd {
+            dims[k] = (((hi[k] - lo[k]) / cell).floor() as usize + 1).max(1);
+        }
+        let total = dims[0] * dims[1] * dims[2];
+        let mut grid = Self {
+            gd,
+            lo,
+            cell,
+            dims,
+            starts: vec![0; total + 1],
+            items: vec![0; points.len()],
+        };
+        let ids: Vec<usize> = points
+            .iter()
+            .map(|p| grid.cell_id(grid.coords(p)))
+            .collect();
+        for &c in &ids {
+            grid.starts[c + 1] += 1;
+        }
+        for c in 0..total {
+            grid.starts[c + 1] += grid.starts[c];
+        }
+        let mut fill = grid.starts.clone();
+        for (i, &c) in ids.iter().enumerate() {
+            grid.items[fill[c]] = i;
+            fill[c] += 1;
+        }
+        grid
+    }
+
+    fn coords(&self, p: &[f64; 3]) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for k in 0..self.gd {
+            let v = ((p[k] - self.lo[k]) / self.cell).floor();
+            c[k] = if v.is_finite() && v > 0.0 {
+                (v as usize).min(self.dims[k] - 1)
+            } else {
+                0
+            };
+        }
+        c
+    }
+
+    fn cell_id(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    fn cell(&self, c: [usize; 3]) -> &[usize] {
+        let id = self.cell_id(c);
+        match (self.starts.get(id), self.starts.get(id + 1)) {
+            (Some(&a), Some(&b)) => self.items.get(a..b).unwrap_or(&[]),
+            _ => &[],
+        }
+    }
+
+    /// Cells at Chebyshev distance exactly `ring` from `c` (inside the grid), in a fixed order.
+    fn ring_cells(&self, c: [usize; 3], ring: usize, mut f: impl FnMut([usize; 3])) {
+        let r = ring as i64;
+        let span = |k: usize| if k < self.gd { -r..=r } else { 0..=0 };
+        for dz in span(2) {
+            for dy in span(1) {
+                for dx in span(0) {
+                    if dx.abs().max(dy.abs()).max(dz.abs()) != r {
+                        continue;
+                    }
+                    let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                    if (0..3).all(|k| q[k] >= 0 && (q[k] as usize) < self.dims[k]) {
+                        f([q[0] as usize, q[1] as usize, q[2] as usize]);
+                    }
+                }
+            }
+        }
+    }
+
+    fn max_ring(&self) -> usize {
+        self.dims.iter().copied().max().unwrap_or(1)
+    }
+}
+
+/// Pairs (i < j) of points closer than `radius`, each once, in a deterministic order.
+fn geometric_pairs(points: &[[f64; 3]], gd: usize, radius: f64) -> Vec<(usize, usize)> {
+    let grid = Grid::new(points, gd, radius);
+    let r2 = radius * radius;
+    let mut pairs = Vec::new();
+    let mut near = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        let c = grid.coords(p);
+        near.clear();
+        for ring in 0..=1 {
+            grid.ring_cells(c, ring, |q| {
+                near.extend(grid.cell(q).iter().copied().filter(|&j| j > i));
+            });
+        }
+        near.sort_unstable();
+        for &j in &near {
+            if let Some(q) = points.get(j)
+                && dist2(p, q, gd) < r2
+            {
+                pairs.push((i, j));
+            }
+        }
+    }
+    pairs
+}
+
+/// Union-find with path halving.
+struct Components {
+    parent: Vec<usize>,
+    size: Vec<usize>,
+}
+
+impl Components {
+    fn new(n: usize) -> Self {
+        Self {
+            parent: (0..n).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.parent[i] != i {
+            self.parent[i] = self.parent[self.parent[i]];
+            i = self.parent[i];
+        }
+        i
+    }
+
+    fn union(&mut self, a: usize, b: usize) -> bool {
+        let (mut a, mut b) = (self.find(a), self.find(b));
+        if a == b {
+            return false;
+        }
+        if self.size[a] < self.size[b] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b] = a;
+        self.size[a] += self.size[b];
+        true
+    }
+}
+
+/// Make the graph connected with the fewest links (one per merge): Borůvka rounds in which
+/// every component but the largest adds its shortest link to a follower of another component.
+/// With the leader links added afterwards, every follower is then reachable (Assumption 5).
+fn connect_components(
+    points: &[[f64; 3]],
+    gd: usize,
+    radius: f64,
+    pairs: &mut Vec<(usize, usize)>,
+) {
+    let n = points.len();
+    let mut uf = Components::new(n);
+    for &(a, b) in pairs.iter() {
+        uf.union(a, b);
+    }
+    let grid = Grid::new(points, gd, radius);
+    loop {
+        let root: Vec<usize> = (0..n).map(|i| uf.find(i)).collect();
+        let Some(giant) = (0..n)
+            .filter(|&i| root[i] == i)
+            .max_by_key(|&i| (uf.size[i], std::cmp::Reverse(i)))
+        else {
+            return;
+        };
+        if uf.size[giant] == n {
+            return;
+        }
+        // best[r]: the shortest link (d², i, j) found from component r to another one.
+        let mut best: Vec<Option<(f64, usize, usize)>> = vec![None; n];
+        for i in 0..n {
+            let r = root[i];
+            if r == giant {
+                continue;
+            }
+            let p = &points[i];
+            let c = grid.coords(p);
+            let mut bound = best[r].map_or(f64::INFINITY, |b| b.0);
+            for ring in 0..=grid.max_ring() {
+                // Points in ring k are at least (k − 1) cells away along some axis.
+                let gap = (ring as f64 - 1.0).max(0.0) * grid.cell;
+                if gap * gap >= bound {
+                    break;
+                }
+                grid.ring_cells(c, ring, |q| {
+                    for &j in grid.cell(q) {
+                        if root[j] == r {
+                            continue;
+                        }
+                        let d = dist2(p, &points[j], gd);
+                        let better = match best[r] {
+                            None => true,
+                            Some((bd, bi, bj)) => d < bd || (d == bd && (i, j) < (bi, bj)),
+                        };
+                        if better {
+                            best[r] = Some((d, i, j));
+                            bound = d;
+                        }
+                    }
+                });
+            }
+        }
+        let mut added = false;
+        for link in best.iter().flatten() {
+            let (_, i, j) = *link;
+            if uf.union(i, j) {
+                pairs.push((i.min(j), i.max(j)));
+                added = true;
+            }
+        }
+        if !added {
+            // Cannot happen with n ≥ 2 points in a finite grid; never loop forever.
+            return;
+        }
+    }
+}
+
+/// The original `presets::swarm`: every 10th follower hears a leader, all weights 1, any n.
+pub(super) fn legacy(spec: &SwarmSpec) -> Scenario {
+    generate(spec, LEGACY_LEADER_LINK_EVERY, false)
+}
