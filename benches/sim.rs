@@ -1,5 +1,5 @@
 //! Benchmark table: the paper preset (60 s at dt = 1 ms) and follower-steps per second on
-//! sparse random connected networks of 10 … 100,000 followers. Run with
+//! sparse random connected networks of 10 … 100,000 followers, on one thread and on all. Run with
 //! `cargo bench --no-default-features --bench sim` (release build). Prints a Markdown table;
 //! timings vary with machine load, so compare rows of one run, not numbers across runs.
 
@@ -59,33 +59,48 @@ fn main() {
         full / 0.15
     );
 
+    let threads = rayon::current_num_threads();
     println!(
-        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms\n"
+        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms, 1 thread vs {threads}\n"
     );
     println!(
-        "| model | followers | edges | steps | wall [s] | ns per follower-step | follower-steps/s | real-time factor |"
+        "| model | followers | edges | steps | threads | wall [s] | ns per follower-step | follower-steps/s | real-time factor | speed-up vs 1 thread |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
-    let mut sizes = vec![10usize, 100, 1_000, 10_000, 100_000];
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let mut sizes = vec![10usize, 100, 1_000, 5_000, 10_000, 100_000];
     sizes.retain(|&n| n <= max_n);
     for model in [SwarmModel::DoubleIntegrator, SwarmModel::Auv] {
         for &n in &sizes {
             let s = presets::swarm(n, model, 7);
-            let mut sim = Simulation::new(&s).expect("swarm preset is valid");
             let budget = if quick { 2e5 } else { 2e6 };
             let steps = ((budget / n as f64) as u64).clamp(20, 20_000);
-            let wall = time(|| {
-                for _ in 0..steps {
-                    sim.step().expect("swarm does not diverge");
+            let mut one_thread = None;
+            for pool_threads in [1, threads] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(pool_threads)
+                    .build()
+                    .expect("thread pool");
+                let mut sim = Simulation::new(&s).expect("swarm preset is valid");
+                let wall = pool.install(|| {
+                    time(|| {
+                        for _ in 0..steps {
+                            sim.step().expect("swarm does not diverge");
+                        }
+                    })
+                });
+                let per = wall * 1e9 / (steps as f64 * n as f64);
+                let rtf = steps as f64 * s.integration.dt_secs / wall;
+                let base = *one_thread.get_or_insert(wall);
+                println!(
+                    "| {model:?} | {n} | {} | {steps} | {pool_threads} | {wall:.3} | {per:.0} | {:.2e} | {rtf:.2}× | {:.2}× |",
+                    sim.topology().num_edges(),
+                    1e9 / per,
+                    base / wall
+                );
+                if threads == 1 {
+                    break;
                 }
-            });
-            let per = wall * 1e9 / (steps as f64 * n as f64);
-            let rtf = steps as f64 * s.integration.dt_secs / wall;
-            println!(
-                "| {model:?} | {n} | {} | {steps} | {wall:.3} | {per:.0} | {:.2e} | {rtf:.2}× |",
-                sim.topology().num_edges(),
-                1e9 / per
-            );
+            }
         }
     }
 }

@@ -96,6 +96,45 @@ fn same_seed_gives_identical_results() {
     assert_ne!(go(5), go(6));
 }
 
+/// A network big enough to be split over threads gives the same bits on 1, 2 and 3 threads, and
+/// the same bits as the single-threaded evaluation of the controller it is built from.
+#[test]
+fn thread_count_does_not_change_the_bits() {
+    for model in [
+        presets::SwarmModel::Auv,
+        presets::SwarmModel::DoubleIntegrator,
+    ] {
+        let s = presets::swarm(700, model, 3);
+        let go = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut sim = Simulation::new(&s).unwrap();
+                for _ in 0..40 {
+                    sim.step().unwrap();
+                }
+                sim.state()
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<u64>>()
+            })
+        };
+        let one = go(1);
+        assert_eq!(one, go(2), "{model:?}: 2 threads differ from 1");
+        assert_eq!(one, go(3), "{model:?}: 3 threads differ from 1");
+        // And the run moved: a test of identical zeros would prove nothing.
+        let start: Vec<u64> = Simulation::new(&s)
+            .unwrap()
+            .state()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect();
+        assert_ne!(one, start);
+    }
+}
+
 /// Changing gains between steps keeps the state and ν, and the new gains act from the next step.
 #[test]
 fn live_gain_change_keeps_state() {

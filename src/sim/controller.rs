@@ -58,21 +58,23 @@ impl FollowerGains {
         k
     }
 
-    /// out = (k_s + I) e2.
-    #[inline]
-    fn apply_ks(&self, e2: &[f64], out: &mut [f64]) {
-        let m = e2.len();
+    /// out = (k_s + I) e2 (m = `M`); a diagonal k_s skips the off-diagonal products.
+    #[inline(always)]
+    fn apply_ks_fixed<const M: usize>(&self, e2: &[f64; M]) -> [f64; M] {
+        let Some(ks) = self.ks_plus_identity.get(..M * M) else {
+            return [0.0; M];
+        };
+        let mut out = [0.0; M];
         if self.diagonal {
-            for k in 0..m {
-                out[k] = self.ks_plus_identity[k * m + k] * e2[k];
+            for k in 0..M {
+                out[k] = ks[k * M + k] * e2[k];
             }
         } else {
-            for r in 0..m {
-                out[r] = (0..m)
-                    .map(|c| self.ks_plus_identity[r * m + c] * e2[c])
-                    .sum();
+            for r in 0..M {
+                out[r] = (0..M).map(|c| ks[r * M + c] * e2[c]).sum();
             }
         }
+        out
     }
 }
 
@@ -140,6 +142,22 @@ pub struct NetworkState<'a> {
     pub leader_qd: &'a [f64],
 }
 
+/// Follower `range`'s part of round 1 (e1, ė1, e2 and the messages s, p), each slice holding
+/// exactly those followers (`range.len()·m` values).
+#[derive(Debug)]
+pub struct MessagesMut<'a> {
+    /// e1_i.
+    pub e1: &'a mut [f64],
+    /// ė1_i.
+    pub e1_dot: &'a mut [f64],
+    /// e2_i.
+    pub e2: &'a mut [f64],
+    /// s_i.
+    pub s: &'a mut [f64],
+    /// p_i.
+    pub p: &'a mut [f64],
+}
+
 /// Evaluate eqs. (3)–(9) for every follower. `gains.len()` must equal the number of followers.
 pub fn evaluate(
     topology: &Topology,
@@ -147,77 +165,167 @@ pub fn evaluate(
     x: &NetworkState<'_>,
     out: &mut ControllerSignals,
 ) {
-    let m = x.dim;
     let n = topology.num_followers().min(gains.len());
-    // Round 1: local errors and the messages s_i, p_i.
-    for i in 0..n {
-        let r = i * m..(i + 1) * m;
-        let (qi, qdi) = (&x.q[r.clone()], &x.qd[r.clone()]);
-        let e1 = &mut out.e1[r.clone()];
-        let e1d = &mut out.e1_dot[r.clone()];
-        e1.fill(0.0);
-        e1d.fill(0.0);
-        for &(j, w) in topology.follower_neighbors(i) {
-            let rj = j * m..(j + 1) * m;
-            accumulate_difference(w, qi, qdi, &x.q[rj.clone()], &x.qd[rj], e1, e1d);
+    messages(
+        topology,
+        gains,
+        x,
+        0..n,
+        MessagesMut {
+            e1: &mut out.e1,
+            e1_dot: &mut out.e1_dot,
+            e2: &mut out.e2,
+            s: &mut out.s,
+            p: &mut out.p,
+        },
+    );
+    inputs(
+        topology,
+        x,
+        &out.s,
+        &out.p,
+        0..n,
+        &mut out.tau,
+        &mut out.nu_dot,
+    );
+}
+
+// The coordinate loops are compiled once per model dimension (1…6), so the m-vectors live in
+// registers; the arithmetic and its order are the same for every m and every split of the
+// followers into ranges, so a run's bits do not depend on how (or whether) it is parallelised.
+macro_rules! by_dim {
+    ($dim:expr, $f:ident::<M>($($arg:expr),*)) => {
+        match $dim {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            _ => {}
         }
-        for &(l, w) in topology.leader_neighbors(i) {
-            let rl = l * m..(l + 1) * m;
-            accumulate_difference(
-                w,
-                qi,
-                qdi,
-                &x.leader_q[rl.clone()],
-                &x.leader_qd[rl],
-                e1,
-                e1d,
-            );
-        }
-        let g = &gains[i];
-        let e2 = &mut out.e2[r.clone()];
-        for k in 0..m {
-            e2[k] = e1d[k] + g.alpha1 * e1[k];
-        }
-        let s = &mut out.s[r.clone()];
-        g.apply_ks(e2, s);
-        let p = &mut out.p[r];
-        for k in 0..m {
-            p[k] = g.alpha2 * s[k] + g.chi[k] * sgn(e2[k]);
-        }
-    }
-    // Round 2: τ_i and ν̇_i from own and neighbours' messages.
-    let b = topology.b();
-    for i in 0..n {
-        let r = i * m..(i + 1) * m;
-        let tau = &mut out.tau[r.clone()];
-        let nud = &mut out.nu_dot[r.clone()];
-        let (si, pi) = (&out.s[r.clone()], &out.p[r.clone()]);
-        for k in 0..m {
-            tau[k] = -b[i] * si[k] + x.nu[i * m + k];
-            nud[k] = -b[i] * pi[k];
-        }
-        for &(j, w) in topology.follower_neighbors(i) {
-            let rj = j * m;
-            for k in 0..m {
-                tau[k] += w * (out.s[rj + k] - si[k]);
-                nud[k] += w * (out.p[rj + k] - pi[k]);
-            }
-        }
+    };
+}
+
+/// Round 1 for the followers in `range`: from own and neighbours' states, e1 (eq. 3), ė1,
+/// e2 = ė1 + α1 e1 and the transmitted s = (k_s + I) e2, p = α2 s + χ Sgn(e2).
+pub fn messages(
+    topology: &Topology,
+    gains: &[FollowerGains],
+    x: &NetworkState<'_>,
+    range: std::ops::Range<usize>,
+    out: MessagesMut<'_>,
+) {
+    by_dim!(x.dim, messages_fixed::<M>(topology, gains, x, range, out));
+}
+
+/// Round 2 for the followers in `range`: from own and follower neighbours' messages `s`, `p`
+/// (all followers, F·m), τ_i (eq. 8) into `tau` and ν̇_i (eq. 9) into `nu_dot` (`range.len()·m` each).
+pub fn inputs(
+    topology: &Topology,
+    x: &NetworkState<'_>,
+    s: &[f64],
+    p: &[f64],
+    range: std::ops::Range<usize>,
+    tau: &mut [f64],
+    nu_dot: &mut [f64],
+) {
+    by_dim!(
+        x.dim,
+        inputs_fixed::<M>(topology, x, s, p, range, tau, nu_dot)
+    );
+}
+
+/// Agent `i`'s m-vector from an agent-major buffer (zeros if out of range).
+#[inline(always)]
+fn agent<const M: usize>(v: &[f64], i: usize) -> [f64; M] {
+    v.get(i * M..(i + 1) * M)
+        .and_then(|s| <[f64; M]>::try_from(s).ok())
+        .unwrap_or([0.0; M])
+}
+
+#[inline(always)]
+fn put<const M: usize>(v: &mut [f64], i: usize, a: &[f64; M]) {
+    if let Some(s) = v.get_mut(i * M..(i + 1) * M) {
+        s.copy_from_slice(a);
     }
 }
 
-#[inline]
-fn accumulate_difference(
-    w: f64,
-    qi: &[f64],
-    qdi: &[f64],
-    qj: &[f64],
-    qdj: &[f64],
-    e1: &mut [f64],
-    e1d: &mut [f64],
+fn messages_fixed<const M: usize>(
+    topology: &Topology,
+    gains: &[FollowerGains],
+    x: &NetworkState<'_>,
+    range: std::ops::Range<usize>,
+    out: MessagesMut<'_>,
 ) {
-    for k in 0..qi.len() {
-        e1[k] += w * (qi[k] - qj[k]);
-        e1d[k] += w * (qdi[k] - qdj[k]);
+    let i0 = range.start;
+    for i in range {
+        let Some(g) = gains.get(i) else { break };
+        let (qi, qdi) = (agent::<M>(x.q, i), agent::<M>(x.qd, i));
+        let mut e1 = [0.0; M];
+        let mut e1d = [0.0; M];
+        for &(j, w) in topology.follower_neighbors(i) {
+            let (qj, qdj) = (agent::<M>(x.q, j), agent::<M>(x.qd, j));
+            for k in 0..M {
+                e1[k] += w * (qi[k] - qj[k]);
+                e1d[k] += w * (qdi[k] - qdj[k]);
+            }
+        }
+        for &(l, w) in topology.leader_neighbors(i) {
+            let (ql, qdl) = (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l));
+            for k in 0..M {
+                e1[k] += w * (qi[k] - ql[k]);
+                e1d[k] += w * (qdi[k] - qdl[k]);
+            }
+        }
+        let mut e2 = [0.0; M];
+        for k in 0..M {
+            e2[k] = e1d[k] + g.alpha1 * e1[k];
+        }
+        let s = g.apply_ks_fixed(&e2);
+        let chi = agent::<M>(&g.chi, 0);
+        let mut p = [0.0; M];
+        for k in 0..M {
+            p[k] = g.alpha2 * s[k] + chi[k] * sgn(e2[k]);
+        }
+        let local = i - i0;
+        put(out.e1, local, &e1);
+        put(out.e1_dot, local, &e1d);
+        put(out.e2, local, &e2);
+        put(out.s, local, &s);
+        put(out.p, local, &p);
+    }
+}
+
+fn inputs_fixed<const M: usize>(
+    topology: &Topology,
+    x: &NetworkState<'_>,
+    s: &[f64],
+    p: &[f64],
+    range: std::ops::Range<usize>,
+    tau_out: &mut [f64],
+    nu_dot_out: &mut [f64],
+) {
+    let b = topology.b();
+    let i0 = range.start;
+    for i in range {
+        let (si, pi) = (agent::<M>(s, i), agent::<M>(p, i));
+        let nui = agent::<M>(x.nu, i);
+        let bi = b.get(i).copied().unwrap_or(0.0);
+        let mut tau = [0.0; M];
+        let mut nud = [0.0; M];
+        for k in 0..M {
+            tau[k] = -bi * si[k] + nui[k];
+            nud[k] = -bi * pi[k];
+        }
+        for &(j, w) in topology.follower_neighbors(i) {
+            let (sj, pj) = (agent::<M>(s, j), agent::<M>(p, j));
+            for k in 0..M {
+                tau[k] += w * (sj[k] - si[k]);
+                nud[k] += w * (pj[k] - pi[k]);
+            }
+        }
+        put(tau_out, i - i0, &tau);
+        put(nu_dot_out, i - i0, &nud);
     }
 }

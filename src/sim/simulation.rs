@@ -9,7 +9,7 @@ use super::disturbance::{Disturbance, DisturbanceRng};
 use super::graph::Topology;
 use super::integrator::{OdeSystem, Rk4};
 use super::leaders::{LeaderTrajectory, SinCosCache};
-use super::models::{Model, ModelError};
+use super::models::{DisturbanceLaw, Model, ModelError};
 use super::scenario::{EdgeSpec, GainOverride, GainSpec, Nu0Policy, Scenario};
 use super::validate::{self, Report};
 use nalgebra::DMatrix;
@@ -493,7 +493,22 @@ impl OdeSystem for Plant<'_> {
     }
 }
 
+/// Networks at least this large spread each RK4 stage over threads (native builds only). Smaller
+/// ones (the paper's five AUVs) run faster on one thread than the hand-offs cost.
+#[cfg(not(target_arch = "wasm32"))]
+const PARALLEL_MIN_FOLLOWERS: usize = 256;
+
+/// Followers per parallel work item: large enough to amortise a hand-off, small enough to balance.
+#[cfg(not(target_arch = "wasm32"))]
+const PARALLEL_CHUNK: usize = 64;
+
 /// dx/dt at (t, x): q̇ → dq, plant → dq̇, controller → dν.
+///
+/// Two passes over the followers, as the controller's two rounds: (1) every follower's messages
+/// s_i, p_i; (2) every follower's τ_i, ν̇_i and then its plant's q̈_i. Each pass writes only its
+/// followers' slots, so on native builds large networks split each pass over threads; every value
+/// is computed by the same arithmetic in either case and a run's bits do not depend on the thread
+/// count.
 fn rhs(
     sys: &System,
     dist: &Disturbance,
@@ -503,7 +518,8 @@ fn rhs(
     scratch: &mut Scratch,
 ) -> Result<(), SimError> {
     let m = sys.dim;
-    let n = sys.models.len() * m;
+    let nf = sys.models.len();
+    let n = nf * m;
     let (q, rest) = x.split_at(n);
     let (qd, nu) = rest.split_at(n);
     fill_leaders(sys, t, scratch);
@@ -515,23 +531,100 @@ fn rhs(
         leader_q: &scratch.leader_q,
         leader_qd: &scratch.leader_qd,
     };
-    controller::evaluate(&sys.topology, &sys.gains, &state, &mut scratch.signals);
     let (dq, rest) = dx.split_at_mut(n);
     let (dqd, dnu) = rest.split_at_mut(n);
     dq.copy_from_slice(qd);
-    dnu.copy_from_slice(&scratch.signals.nu_dot);
     let stage = dist.stage(t);
-    for (i, model) in sys.models.iter().enumerate() {
-        let r = i * m..(i + 1) * m;
-        let law = dist.for_follower(&stage, i);
+    let sig = &mut scratch.signals;
+    #[cfg(not(target_arch = "wasm32"))]
+    if nf >= PARALLEL_MIN_FOLLOWERS && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        let c = PARALLEL_CHUNK * m;
+        (
+            sig.e1.par_chunks_mut(c),
+            sig.e1_dot.par_chunks_mut(c),
+            sig.e2.par_chunks_mut(c),
+            sig.s.par_chunks_mut(c),
+            sig.p.par_chunks_mut(c),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, (e1, e1_dot, e2, s, p))| {
+                let range = k * PARALLEL_CHUNK..(k * PARALLEL_CHUNK + e1.len() / m);
+                let out = controller::MessagesMut {
+                    e1,
+                    e1_dot,
+                    e2,
+                    s,
+                    p,
+                };
+                controller::messages(&sys.topology, &sys.gains, &state, range, out);
+            });
+        let (s, p) = (&sig.s, &sig.p);
+        let failure = (
+            sig.tau.par_chunks_mut(c),
+            dnu.par_chunks_mut(c),
+            dqd.par_chunks_mut(c),
+        )
+            .into_par_iter()
+            .enumerate()
+            .find_map_first(|(k, (tau, nu_dot, qdd))| {
+                let range = k * PARALLEL_CHUNK..(k * PARALLEL_CHUNK + tau.len() / m);
+                controller::inputs(&sys.topology, &state, s, p, range.clone(), tau, nu_dot);
+                plants(sys, dist, &stage, t, &state, range, tau, qdd).err()
+            });
+        return failure.map_or(Ok(()), Err);
+    }
+    let out = controller::MessagesMut {
+        e1: &mut sig.e1,
+        e1_dot: &mut sig.e1_dot,
+        e2: &mut sig.e2,
+        s: &mut sig.s,
+        p: &mut sig.p,
+    };
+    controller::messages(&sys.topology, &sys.gains, &state, 0..nf, out);
+    controller::inputs(
+        &sys.topology,
+        &state,
+        &sig.s,
+        &sig.p,
+        0..nf,
+        &mut sig.tau,
+        dnu,
+    );
+    plants(sys, dist, &stage, t, &state, 0..nf, &sig.tau, dqd)
+}
+
+/// q̈ of the followers in `range` from their τ (`tau`, `qdd`: just those followers, range.len()·m).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn plants(
+    sys: &System,
+    dist: &Disturbance,
+    stage: &DisturbanceLaw,
+    t: f64,
+    state: &NetworkState<'_>,
+    range: std::ops::Range<usize>,
+    tau: &[f64],
+    qdd: &mut [f64],
+) -> Result<(), SimError> {
+    let m = sys.dim;
+    let i0 = range.start;
+    for i in range {
+        let (Some(model), Some(q), Some(qd)) = (
+            sys.models.get(i),
+            state.q.get(i * m..(i + 1) * m),
+            state.qd.get(i * m..(i + 1) * m),
+        ) else {
+            break;
+        };
+        let local = (i - i0) * m..(i - i0 + 1) * m;
+        let (Some(tau), Some(qdd)) = (tau.get(local.clone()), qdd.get_mut(local)) else {
+            break;
+        };
+        let law = dist.for_follower(stage, i);
         model
-            .acceleration(
-                &q[r.clone()],
-                &qd[r.clone()],
-                &scratch.signals.tau[r.clone()],
-                &law,
-                &mut dqd[r],
-            )
+            .acceleration(q, qd, tau, &law, qdd)
             .map_err(|source| SimError::Model {
                 t_secs: t,
                 follower: format!("#{i}"),

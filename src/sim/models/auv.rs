@@ -434,7 +434,10 @@ impl Auv {
         ];
         let rxv = cross(rg, v1);
         let io = &self.body.i_o;
-        let b = [0, 1, 2].map(|i| m * rxv[i] + io[i][0] * w[0] + io[i][1] * w[1] + io[i][2] * w[2]);
+        // Written out rather than `[0, 1, 2].map(..)`: array `map` is not always inlined, and this
+        // runs four times per follower per step.
+        let b_row = |i: usize| m * rxv[i] + io[i][0] * w[0] + io[i][1] * w[1] + io[i][2] * w[2];
+        let b = [b_row(0), b_row(1), b_row(2)];
         let top = cross(w, a);
         let v1xa = cross(v1, a);
         let wxb = cross(w, b);
@@ -456,7 +459,8 @@ impl Auv {
     fn damping(&self, nu: &[f64; 6]) -> [f64; 6] {
         let lin = &self.params.linear_damping;
         let quad = &self.params.quadratic_drag;
-        [0, 1, 2, 3, 4, 5].map(|k| (lin[k] + quad[k] * nu[k].abs()) * nu[k])
+        let d = |k: usize| (lin[k] + quad[k] * nu[k].abs()) * nu[k];
+        [d(0), d(1), d(2), d(3), d(4), d(5)]
     }
 
     /// `g(η)` for W = B and the centre of buoyancy at the origin: only the CG moment remains.
