@@ -1,13 +1,15 @@
 //! containment: simulator and visualiser for robust containment control of leader–follower
 //! networks of uncertain Euler–Lagrange systems (Klotz, Cheng & Dixon, IJRNC 2016).
 //!
-//! [`sim`] is the pure simulation core; [`digest`] fingerprints runs bit for bit; `cli` writes
-//! CSV/SVG/JSON (native only); `app` is the eframe/egui + wgpu visualiser (feature `app`).
+//! [`sim`] is the pure simulation core; [`digest`] fingerprints runs bit for bit; [`fuzz`] drives
+//! arbitrary scenario bytes through the core; `cli` writes CSV/SVG/JSON (native only); `app` is
+//! the eframe/egui + wgpu visualiser (feature `app`).
 
 #[cfg(feature = "app")]
 pub mod app;
 pub mod digest;
 pub mod export;
+pub mod fuzz;
 pub mod sim;
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -255,3 +255,167 @@ fn preset_files_match_the_registry() {
         );
     }
 }
+
+// Regressions found by the fuzzer (tests/fuzz.rs; the inputs are in fuzz/corpus/edge-*.toml).
+// Before the magnitude limits, each of these passed validation and the run or the check report
+// produced ±inf or NaN in τ, e1, the force norm, L_B's eigenvalues or λ_min(k_s).
+
+/// Finite but huge numbers (|x| > 1e12) are rejected, naming the field, before they overflow.
+#[test]
+fn huge_finite_numbers_are_errors_not_overflows() {
+    use containment::sim::scenario::MotionSpec;
+    let mut s = demo();
+    s.controller.gains.alpha1 = 1e308; // τ(0) was −inf
+    expect_error(&s, "controller.gains.alpha1", "between");
+    let mut s = demo();
+    s.controller.gains.k_s = MatrixSpec::Scalar(1e308); // λ_min(k_s) was inf in check
+    expect_error(&s, "controller.gains.k_s", "beyond");
+    let mut s = demo();
+    // Positive definite in exact arithmetic (skew part ±1e300) but τ overflowed at t = 0.
+    s.controller.gains.k_s = MatrixSpec::Full(vec![vec![1.0, 1e300], vec![-1e300, 1.0]]);
+    expect_error(&s, "controller.gains.k_s", "beyond");
+    let mut s = demo();
+    s.controller.gains.chi = MatrixSpec::Scalar(1e308);
+    expect_error(&s, "controller.gains.chi", "outside");
+    let mut s = demo();
+    s.followers[0].q0 = vec![1e308, -1e308]; // e1 was inf
+    expect_error(&s, "followers[0].q0[0]", "beyond");
+    let mut s = demo();
+    s.followers[0].qd0 = Some(vec![0.0, 1e13]);
+    expect_error(&s, "followers[0].qd0[1]", "beyond");
+    let mut s = demo();
+    if let MotionSpec::Sinusoids { terms, .. } = &mut s.leaders[0].motion {
+        terms[0].amplitude = 1e308; // the force norm was inf
+    }
+    expect_error(&s, "leaders[0].motion.terms[0].amplitude", "beyond");
+    let mut s = demo();
+    s.followers[1].model = ModelSpec::DoubleIntegrator { mass: 1e308 };
+    expect_error(&s, "followers[1].model.mass", "between");
+    let mut s = presets::paper();
+    if let ModelSpec::Auv { params } = &mut s.followers[0].model {
+        params.mass = 1e300;
+    }
+    expect_error(&s, "followers[0].model.params.mass", "magnitude");
+}
+
+/// Edge weights of 1e308 are rejected: L_B's row sums overflowed and its eigenvalues were inf/NaN.
+#[test]
+fn huge_edge_weights_are_errors() {
+    let mut s = demo();
+    s.edges[0].weight = 1e308;
+    expect_error(&s, "edges[0].weight", "between");
+    let mut s = demo();
+    s.edges.iter_mut().for_each(|e| e.weight = 1e308);
+    expect_error(&s, "edges[3].weight", "between");
+}
+
+/// Tiny positive gains and weights (1e-308) are rejected: λ_min(k_s) underflowed to 0 although
+/// validation had called k_s positive definite.
+#[test]
+fn tiny_gains_and_weights_are_errors() {
+    let mut s = demo();
+    s.controller.gains.k_s = MatrixSpec::Scalar(1e-308);
+    expect_error(&s, "controller.gains.k_s", "nearly singular");
+    let mut s = demo();
+    s.controller.gains.alpha2 = 1e-308;
+    expect_error(&s, "controller.gains.alpha2", "between");
+    let mut s = demo();
+    s.edges[0].weight = 1e-308;
+    expect_error(&s, "edges[0].weight", "between");
+}
+
+/// Every accepted scenario has finite check-report numbers: λ(L_B) > 0, finite W, λ_min(k_s) > 0,
+/// including at the edges of the accepted ranges.
+#[test]
+fn accepted_extremes_give_a_finite_check_report() {
+    use containment::sim::check::check;
+    use containment::sim::validate::{MAX_MAGNITUDE, MIN_POSITIVE};
+    for (w, ks) in [
+        (MAX_MAGNITUDE, MAX_MAGNITUDE),
+        (MIN_POSITIVE, MIN_POSITIVE),
+        (1.0, MAX_MAGNITUDE),
+    ] {
+        let mut s = demo();
+        s.edges.iter_mut().for_each(|e| e.weight = w);
+        s.controller.gains.k_s = MatrixSpec::Scalar(ks);
+        let r = check(&s);
+        assert!(r.valid, "{:?}", r.errors);
+        assert!(r.lb_eigenvalues.iter().all(|v| v.is_finite() && *v > 0.0));
+        assert!(
+            r.equilibrium_weights
+                .iter()
+                .flatten()
+                .all(|v| v.is_finite())
+        );
+        assert!(
+            r.gain_conditions
+                .iter()
+                .all(|g| g.k_s_min_eig.is_finite() && g.k_s_min_eig > 0.0)
+        );
+    }
+}
+
+/// A run with a billion steps is accepted with a warning that says how long it is; 1e15 steps is an error.
+#[test]
+fn very_long_runs_warn_and_absurd_ones_are_errors() {
+    let mut s = demo();
+    s.integration.t_end_secs = 1000.0;
+    s.integration.dt_secs = 1e-6;
+    let r = validate(&s);
+    assert!(r.is_valid(), "{r}");
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.field == "integration.dt_secs" && w.message.contains("1.0e9 steps")),
+        "{r}"
+    );
+    s.integration.dt_secs = 1e-12;
+    expect_error(&s, "integration.dt_secs", "more than 10^10");
+}
+
+/// A run that diverges (dt = 0.5 on paper-double) stops with an error and every sample it
+/// recorded before stopping is finite, so the partial trajectory.csv holds no NaN or inf.
+#[test]
+fn a_diverging_run_records_only_finite_samples() {
+    use containment::sim::Run;
+    let mut s = presets::get("paper-double").expect("preset");
+    s.integration.dt_secs = 0.5;
+    let mut run = Run::new(&s, 1 << 20).expect("valid");
+    let err = run
+        .run_to(s.integration.t_end_secs, |_| {})
+        .expect_err("dt = 0.5 diverges");
+    assert!(err.to_string().contains("diverged"), "{err}");
+    assert!(!run.recorder().samples().is_empty());
+    for smp in run.recorder().samples() {
+        assert!(
+            smp.snapshot.x.iter().all(|v| v.is_finite()),
+            "t = {}",
+            smp.t_secs
+        );
+        assert!(smp.e1.iter().chain(&smp.tau).all(|v| v.is_finite()));
+        assert!(smp.e1_norm.is_finite() && smp.force_norm.iter().all(|v| v.is_finite()));
+    }
+    assert!(run.sim().state().iter().all(|v| v.is_finite()));
+}
+
+/// Malformed inputs found by the fuzzer give parse errors, never panics: deep nesting, JSON
+/// numbers that overflow f64, integers beyond u64, an empty file.
+#[test]
+fn pathological_files_are_parse_errors() {
+    let deep = format!(
+        "{{\"name\": \"x\", \"dim\": 2, \"leaders\": {}{}}}",
+        "[".repeat(300),
+        "]".repeat(300)
+    );
+    assert!(Scenario::parse(&deep).is_err());
+    let demo_json = presets::demo_2d().to_json();
+    let overflow = demo_json.replacen("0.001", "1e400", 1);
+    let e = Scenario::parse(&overflow).unwrap_err().to_string();
+    assert!(e.contains("out of range") && e.contains("JSON"), "{e}");
+    let big = presets::demo_2d()
+        .to_toml()
+        .replacen("dim = 2", "dim = 18446744073709551616", 1);
+    assert!(Scenario::parse(&big).is_err());
+    let e = Scenario::parse("").unwrap_err().to_string();
+    assert!(e.contains("missing field"), "{e}");
+}

@@ -98,7 +98,24 @@ pub fn load_scenario(arg: &str) -> anyhow::Result<Scenario> {
     }
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    Scenario::parse(&text).with_context(|| format!("parsing {}", path.display()))
+    Scenario::parse(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "parsing {}: {e}\n(fix: correct the field or the line and column named above; `containment export demo-2d` prints a valid scenario to start from)",
+            path.display()
+        )
+    })
+}
+
+/// What to do about a run that stopped early.
+fn run_error_fix(e: &crate::sim::SimError) -> &'static str {
+    match e {
+        crate::sim::SimError::Diverged { .. } => {
+            "fix: lower integration.dt_secs (e.g. 0.001 or less) or the gains k_s and chi"
+        }
+        crate::sim::SimError::Model { .. } => {
+            "fix: keep the AUVs' pitch below 85°: start further from it, lower integration.dt_secs, or give the leaders a pitch well below 85°"
+        }
+    }
 }
 
 /// Run the CLI; `Ok(())` is exit 0.
@@ -134,9 +151,11 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
             if report.valid {
                 Ok(())
             } else {
+                let list: Vec<String> = report.errors.iter().map(|e| format!("  {e}")).collect();
                 Err(invalid(anyhow::anyhow!(
-                    "the scenario is invalid ({} error(s))",
-                    report.errors.len()
+                    "the scenario is invalid ({} error(s)):\n{}",
+                    report.errors.len(),
+                    list.join("\n")
                 )))
             }
         }
@@ -264,7 +283,8 @@ fn run(s: &Scenario, out: &Path) -> Result<(), CliError> {
         Err(e) => Err(CliError {
             code: EXIT_DIVERGED,
             error: anyhow::anyhow!(
-                "{e}\n(the files in {} cover the run up to the failure; summary.json has \"completed\": false)",
+                "{e}\n{}\n(the files in {} cover the run up to the failure; summary.json has \"completed\": false)",
+                run_error_fix(&e),
                 out.display()
             ),
         }),

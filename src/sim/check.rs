@@ -87,11 +87,10 @@ pub fn check(s: &Scenario) -> CheckReport {
     };
     report.warnings = c.warnings.clone();
     report.lb_eigenvalues = c.topology.lb_eigenvalues(EIGEN_LIMIT).unwrap_or_default();
-    if let Some(w) = c.topology.equilibrium_weights() {
-        report.equilibrium_weights = (0..w.nrows())
-            .map(|i| w.row(i).iter().copied().collect())
-            .collect();
-    }
+    let w = &c.equilibrium_weights;
+    report.equilibrium_weights = (0..w.nrows())
+        .map(|i| w.row(i).iter().copied().collect())
+        .collect();
     let m = c.dim;
     for (i, g) in c.gains.iter().enumerate() {
         let k = g.k_s();

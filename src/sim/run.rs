@@ -42,7 +42,17 @@ impl Run {
             latest: None,
             sim,
         };
-        run.measure();
+        if let Err(e) = run.measure() {
+            return Err(Report {
+                errors: vec![super::validate::Issue {
+                    field: "followers".into(),
+                    message: format!("the initial state cannot be measured: {e}"),
+                    fix: "use initial conditions, leader positions and gains of moderate size"
+                        .into(),
+                }],
+                warnings: Vec::new(),
+            });
+        }
         Ok(run)
     }
 
@@ -81,8 +91,22 @@ impl Run {
         (&self.max_force, &self.max_moment)
     }
 
-    fn measure(&mut self) {
+    /// Sample the current instant; a sample with a non-finite value is not recorded but reported
+    /// as a divergence (the state can be finite while e1, τ or a hull distance overflows).
+    fn measure(&mut self) -> Result<(), SimError> {
         let s = metrics::sample(&mut self.sim, &mut self.ws);
+        if let Some((i, what)) = first_non_finite(&s) {
+            return Err(SimError::Diverged {
+                t_secs: s.t_secs,
+                follower: self
+                    .sim
+                    .scenario()
+                    .followers
+                    .get(i)
+                    .map_or_else(|| format!("#{i}"), |f| f.name.clone()),
+                what,
+            });
+        }
         self.clock.observe(&s);
         for (m, f) in self.max_force.iter_mut().zip(&s.force_norm) {
             *m = m.max(*f);
@@ -92,6 +116,7 @@ impl Run {
         }
         self.recorder.offer(s.clone());
         self.latest = Some(s);
+        Ok(())
     }
 
     /// One RK4 step, measuring and recording on the sampling grid.
@@ -102,7 +127,7 @@ impl Run {
             .step_index()
             .is_multiple_of(self.record_every_steps)
         {
-            self.measure();
+            self.measure()?;
         }
         Ok(())
     }
@@ -159,7 +184,41 @@ impl Run {
     }
 
     /// Re-measure the current instant (after a gain or topology edit, so q_d and e1 show it at once).
+    /// Not recorded, so a non-finite value here never reaches the history or the exports.
     pub fn refresh_latest(&mut self) {
         self.latest = Some(metrics::sample(&mut self.sim, &mut self.ws));
     }
+}
+
+/// The first follower and quantity of a sample that is not finite.
+fn first_non_finite(s: &Sample) -> Option<(usize, &'static str)> {
+    let m = s.e1.len() / s.hull_distance_configuration.len().max(1);
+    let per_coord: [(&[f64], &'static str); 3] = [
+        (&s.e1, "containment error e1"),
+        (&s.equilibrium_q, "equilibrium q_d"),
+        (&s.tau, "control input τ"),
+    ];
+    for (v, what) in per_coord {
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Some((k / m.max(1), what));
+        }
+    }
+    let per_follower: [(&[f64], &'static str); 4] = [
+        (&s.hull_distance_position, "hull distance (position)"),
+        (
+            &s.hull_distance_configuration,
+            "hull distance (configuration)",
+        ),
+        (&s.force_norm, "force norm"),
+        (&s.moment_norm, "moment norm"),
+    ];
+    for (v, what) in per_follower {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Some((i, what));
+        }
+    }
+    if s.leader_q.iter().any(|x| !x.is_finite()) {
+        return Some((0, "leaders' q (a leader trajectory overflowed)"));
+    }
+    (!s.e1_norm.is_finite()).then_some((0, "‖E1‖"))
 }

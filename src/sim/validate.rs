@@ -102,12 +102,49 @@ pub struct Compiled {
     pub q0: Vec<f64>,
     /// Followers' q̇(0), F·m.
     pub qd0: Vec<f64>,
+    /// Lemma 1's weights W = −L_B⁻¹ L_L (F×L), finite.
+    pub equilibrium_weights: nalgebra::DMatrix<f64>,
     /// Warnings found while compiling.
     pub warnings: Vec<Issue>,
 }
 
+/// Largest magnitude accepted for a number of the scenario (positions, velocities, gains, weights,
+/// masses, amplitudes, frequencies). Nothing physical in this simulator comes near it, and with
+/// every input below it the controller's products (gains × errors × degrees) and L_B stay far from
+/// f64 overflow, so an overflow can only come from a run that genuinely diverges.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+/// Smallest positive value accepted for a gain, edge weight or mass: below it λ_min(k_s), L_B's
+/// eigenvalues or 1/mass underflow or blow up.
+pub const MIN_POSITIVE: f64 = 1e-12;
+/// Above this many steps a run gets a warning with its length (the CLI would run for hours).
+pub const MANY_STEPS: f64 = 1e8;
+
 fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
+}
+
+/// The first entry with |x| > [`MAX_MAGNITUDE`].
+fn first_huge(v: &[f64]) -> Option<(usize, f64)> {
+    v.iter()
+        .copied()
+        .enumerate()
+        .find(|(_, x)| x.abs() > MAX_MAGNITUDE)
+}
+
+/// Whether `x` is a usable positive gain, weight or mass.
+fn positive_in_range(x: f64) -> bool {
+    x.is_finite() && (MIN_POSITIVE..=MAX_MAGNITUDE).contains(&x)
+}
+
+/// Every number in a parameter struct (via serde) with |x| > [`MAX_MAGNITUDE`] or 0 < |x| < [`MIN_POSITIVE`]: `(name, value)`.
+fn params_out_of_range<T: serde::Serialize>(params: &T) -> Vec<(String, f64)> {
+    let Ok(serde_json::Value::Object(map)) = serde_json::to_value(params) else {
+        return Vec::new();
+    };
+    map.into_iter()
+        .filter_map(|(k, v)| v.as_f64().map(|x| (k, x)))
+        .filter(|(_, x)| x.abs() > MAX_MAGNITUDE || (*x != 0.0 && x.abs() < MIN_POSITIVE))
+        .collect()
 }
 
 fn check_vec(report: &mut Report, field: &str, v: &[f64], m: usize) -> bool {
@@ -123,6 +160,13 @@ fn check_vec(report: &mut Report, field: &str, v: &[f64], m: usize) -> bool {
             field,
             "contains a non-finite number (NaN or infinity)",
             "use finite numbers",
+        );
+        false
+    } else if let Some((k, x)) = first_huge(v) {
+        report.error(
+            format!("{field}[{k}]"),
+            format!("is {x:e}, beyond ±{MAX_MAGNITUDE:e} (the arithmetic would overflow)"),
+            format!("use a value of magnitude at most {MAX_MAGNITUDE:e}"),
         );
         false
     } else {
@@ -220,6 +264,9 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
     if !r.is_valid() {
         return Err(r);
     }
+    let Some(equilibrium_weights) = check_equilibrium_weights(&mut r, &topology) else {
+        return Err(r);
+    };
     Ok(Compiled {
         dim: m,
         models,
@@ -228,6 +275,7 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
         gains,
         q0,
         qd0,
+        equilibrium_weights,
         warnings: r.warnings,
     })
 }
@@ -275,11 +323,21 @@ fn check_integration(s: &Scenario, r: &mut Report) {
             "use e.g. 0.01",
         );
     }
-    if i.t_end_secs.is_finite() && i.dt_secs > 0.0 && i.t_end_secs / i.dt_secs > 1e10 {
+    let steps = i.t_end_secs / i.dt_secs;
+    if i.t_end_secs.is_finite() && i.dt_secs > 0.0 && steps > 1e10 {
         r.error(
             "integration.dt_secs",
-            "the run would take more than 10^10 steps",
+            format!("the run would take {steps:.1e} steps, more than 10^10"),
             "use a larger dt_secs or a shorter t_end_secs",
+        );
+    } else if i.t_end_secs.is_finite() && i.dt_secs > 0.0 && steps > MANY_STEPS {
+        let follower_steps = steps * s.followers.len().max(1) as f64;
+        r.warn(
+            "integration.dt_secs",
+            format!(
+                "the run takes {steps:.1e} steps ({follower_steps:.1e} follower-steps: hours at ~1 µs each)"
+            ),
+            "use a larger dt_secs or a shorter t_end_secs unless the long run is intended",
         );
     }
 }
@@ -296,17 +354,34 @@ fn check_disturbance(s: &Scenario, r: &mut Report) {
                     format!("use a coordinate below {}", s.dim),
                 );
             }
-            if !(t.amplitude.is_finite() && t.omega_rad_s.is_finite() && t.phase_rad.is_finite()) {
-                r.error(
-                    &f,
-                    "has a non-finite amplitude, frequency or phase",
-                    "use finite numbers",
-                );
-            }
+            check_sine_term(r, &f, t);
         }
     }
     if let DisturbanceSpec::Paper { .. } = &s.disturbance {
         r.warn("disturbance", "the paper's random term r(t) is redrawn every step: it is not smooth and breaks Assumption 3", "use kind = \"paper_smooth\" for a disturbance that meets Assumption 3");
+    }
+}
+
+/// A sinusoid's amplitude, frequency and phase are finite and of magnitude at most [`MAX_MAGNITUDE`].
+fn check_sine_term(r: &mut Report, field: &str, t: &super::leaders::SineTerm) {
+    for (name, v) in [
+        ("amplitude", t.amplitude),
+        ("omega_rad_s", t.omega_rad_s),
+        ("phase_rad", t.phase_rad),
+    ] {
+        if !v.is_finite() {
+            r.error(
+                format!("{field}.{name}"),
+                format!("is {v}; a sinusoid needs finite numbers"),
+                "use a finite number",
+            );
+        } else if v.abs() > MAX_MAGNITUDE {
+            r.error(
+                format!("{field}.{name}"),
+                format!("is {v:e}, beyond ±{MAX_MAGNITUDE:e} (the arithmetic would overflow)"),
+                format!("use a value of magnitude at most {MAX_MAGNITUDE:e}"),
+            );
+        }
     }
 }
 
@@ -392,16 +467,7 @@ fn compile_motion(
                         format!("use a coordinate below {m}"),
                     );
                 }
-                if !(t.amplitude.is_finite()
-                    && t.omega_rad_s.is_finite()
-                    && t.phase_rad.is_finite())
-                {
-                    r.error(
-                        format!("{field}.terms[{k}]"),
-                        "has a non-finite amplitude, frequency or phase",
-                        "use finite numbers",
-                    );
-                }
+                check_sine_term(r, &format!("{field}.terms[{k}]"), t);
             }
             LeaderTrajectory {
                 q0: q0.clone(),
@@ -430,10 +496,12 @@ fn compile_model(r: &mut Report, field: &str, spec: &ModelSpec, m: usize) -> Opt
     };
     match spec {
         ModelSpec::DoubleIntegrator { mass } => {
-            if !(mass.is_finite() && *mass > 0.0) {
+            if !positive_in_range(*mass) {
                 r.error(
                     format!("{field}.mass"),
-                    format!("is {mass}; a mass must be positive"),
+                    format!(
+                        "is {mass}; a mass must be positive, between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e} kg"
+                    ),
                     "use a positive mass in kg",
                 );
                 return None;
@@ -452,7 +520,7 @@ fn compile_model(r: &mut Report, field: &str, spec: &ModelSpec, m: usize) -> Opt
                 );
                 return None;
             }
-            bad_params(r, params.invalid_fields())
+            (bad_params(r, params.invalid_fields()) && params_in_range(r, field, params))
                 .then(|| Model::TwoLinkArm(TwoLinkArm::new(params.clone())))
         }
         ModelSpec::Auv { params } => {
@@ -464,7 +532,7 @@ fn compile_model(r: &mut Report, field: &str, spec: &ModelSpec, m: usize) -> Opt
                 );
                 return None;
             }
-            if !bad_params(r, params.invalid_fields()) {
+            if !(bad_params(r, params.invalid_fields()) && params_in_range(r, field, params)) {
                 return None;
             }
             match Auv::new(params.clone()) {
@@ -482,6 +550,21 @@ fn compile_model(r: &mut Report, field: &str, spec: &ModelSpec, m: usize) -> Opt
     }
 }
 
+/// Model parameters of magnitude within [`MIN_POSITIVE`]..=[`MAX_MAGNITUDE`] (or exactly 0).
+fn params_in_range<T: serde::Serialize>(r: &mut Report, field: &str, params: &T) -> bool {
+    let bad = params_out_of_range(params);
+    for (name, x) in &bad {
+        r.error(
+            format!("{field}.params.{name}"),
+            format!(
+                "is {x:e}; model parameters must be 0 or of magnitude {MIN_POSITIVE:e} to {MAX_MAGNITUDE:e}"
+            ),
+            "use a physical value or leave the field out for the default",
+        );
+    }
+    bad.is_empty()
+}
+
 /// Check gains; on success the controller's form of them.
 pub fn check_gains(r: &mut Report, field: &str, g: &GainSpec, m: usize) -> Option<FollowerGains> {
     let before = r.errors.len();
@@ -497,14 +580,35 @@ pub fn check_gains(r: &mut Report, field: &str, g: &GainSpec, m: usize) -> Optio
             "contains a non-finite number",
             "use finite gains",
         ),
+        Some(k) if first_huge(k).is_some() => r.error(
+            format!("{field}.k_s"),
+            format!("has an entry beyond ±{MAX_MAGNITUDE:e} (the arithmetic would overflow)"),
+            format!("use gains of magnitude at most {MAX_MAGNITUDE:e}"),
+        ),
         Some(k) => {
-            // xᵀ k_s x > 0 for all x ⇔ the symmetric part is positive definite.
+            // xᵀ k_s x > 0 for all x ⇔ the symmetric part is positive definite; its smallest
+            // eigenvalue is what the check report shows, so test that, not just a Cholesky.
             let sym = nalgebra::DMatrix::from_fn(m, m, |a, b| 0.5 * (k[a * m + b] + k[b * m + a]));
-            if sym.cholesky().is_none() {
+            let min_eig = sym
+                .symmetric_eigenvalues()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            if min_eig.is_nan() || min_eig <= 0.0 {
                 r.error(
                     format!("{field}.k_s"),
-                    "is not positive definite",
+                    format!(
+                        "is not positive definite (the smallest eigenvalue of its symmetric part is {min_eig:.3e})"
+                    ),
                     "use positive diagonal entries (and small enough off-diagonal ones)",
+                );
+            } else if min_eig < MIN_POSITIVE {
+                r.error(
+                    format!("{field}.k_s"),
+                    format!(
+                        "is nearly singular (the smallest eigenvalue of its symmetric part is {min_eig:.3e} < {MIN_POSITIVE:e})"
+                    ),
+                    format!("make every eigenvalue at least {MIN_POSITIVE:e}"),
                 );
             }
         }
@@ -526,6 +630,14 @@ pub fn check_gains(r: &mut Report, field: &str, g: &GainSpec, m: usize) -> Optio
             );
             None
         }
+        Some(c) if !c.iter().all(|&x| positive_in_range(x)) => {
+            r.error(
+                format!("{field}.chi"),
+                format!("has an entry outside {MIN_POSITIVE:e}..={MAX_MAGNITUDE:e}"),
+                format!("use entries between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e}"),
+            );
+            None
+        }
         Some(c) => Some(c),
     };
     for (name, v) in [("alpha1", g.alpha1), ("alpha2", g.alpha2)] {
@@ -534,6 +646,12 @@ pub fn check_gains(r: &mut Report, field: &str, g: &GainSpec, m: usize) -> Optio
                 format!("{field}.{name}"),
                 format!("is {v}; it must be positive"),
                 "use a positive gain (the paper's Theorem 1 asks for > 0.5)",
+            );
+        } else if !positive_in_range(v) {
+            r.error(
+                format!("{field}.{name}"),
+                format!("is {v:e}; it must be between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e}"),
+                "use a positive gain of moderate size (the paper's Theorem 1 asks for > 0.5)",
             );
         }
     }
@@ -583,6 +701,17 @@ pub fn compile_edge_list(
             r.error(
                 format!("{field}.weight"),
                 format!("is {}; edge weights must be positive and finite", e.weight),
+                "use a positive weight such as 1",
+            );
+            continue;
+        }
+        if !positive_in_range(e.weight) {
+            r.error(
+                format!("{field}.weight"),
+                format!(
+                    "is {:e}; edge weights must be between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e}",
+                    e.weight
+                ),
                 "use a positive weight such as 1",
             );
             continue;
@@ -637,6 +766,26 @@ pub fn compile_edge_list(
         }
     }
     (fe, le)
+}
+
+/// Lemma 1's weights W = −L_B⁻¹ L_L exist and are finite (L_B numerically positive definite).
+/// Assumption 5 makes L_B positive definite in exact arithmetic; weights spanning many orders of
+/// magnitude can still make it singular in floating point.
+pub fn check_equilibrium_weights(
+    r: &mut Report,
+    topology: &Topology,
+) -> Option<nalgebra::DMatrix<f64>> {
+    let w = topology
+        .equilibrium_weights()
+        .filter(|w| w.iter().all(|x| x.is_finite()));
+    if w.is_none() {
+        r.error(
+            "edges",
+            "L_B is numerically singular: Lemma 1's weights W = −L_B⁻¹ L_L cannot be computed (the edge weights span too many orders of magnitude)",
+            "use edge weights of similar size (e.g. all between 0.01 and 100)",
+        );
+    }
+    w
 }
 
 /// Node names of a scenario → (is_leader, index).
