@@ -1,42 +1,33 @@
 // Browser end-to-end test of the containment web app, driving Debian's Chromium through playwright-core.
 //
 //   node web/e2e.mjs --url http://127.0.0.1:PORT/ --mode webgl2|webgpu [--out DIR] [--timeout-secs N]
+//        [--native-digests FILE] [--digest-bin PATH] [--bench-followers N] [--bench-steps N] [--label NAME]
 //
 // It checks, in this order: the page loads and the app publishes its status (window.__containment, written by
 // src/app/web.rs after every frame) without a crash message; the rendering backend is the one the flag set asks
 // for; simulation time advances; a scripted interaction (Space on the canvas = play/pause) flips `playing` and
-// flipping it back resumes the clock; the screenshot of the page is not blank; no console error or page error
-// happened at any point. It prints the measurements (time to first frame, fps, real-time factor) and writes
-// DIR/MODE.png and DIR/MODE.json. Exit code 0 = all checks passed, 1 = a check failed, 2 = bad arguments.
+// flipping it back resumes the clock; the screenshot of the page is not blank. Then bit reproducibility: for every
+// run in FILE (written by `cargo run --example digest`, i.e. by the native build), the wasm build's
+// window.__containment_api.run_digest gives the same steps, state digest and trajectory.csv digest; and the running
+// app, paused, has the state digest of a fresh run to its step_index (in the page, and natively through
+// --digest-bin, the example binary). Then it times --bench-followers AUVs at dt = 1 ms in the page (a measurement,
+// no assertion). Last: no console error or page error happened at any point. It prints the measurements and writes
+// DIR/LABEL.png and DIR/LABEL.json (LABEL defaults to MODE). Exit 0 = all checks passed, 1 = a check failed,
+// 2 = bad arguments.
 
-import { chromium } from 'playwright-core';
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
-
-const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
-
-// Flags measured to work on SwiftShader (see shared docs/toolchain.md). Playwright adds --headless, a fresh
-// user-data-dir and --no-first-run / --disable-background-networking / --disable-component-update / --disable-sync.
-const COMMON_FLAGS = ['--no-sandbox', '--disable-quic'];
-const MODE_FLAGS = {
-    // No GPU process: wgpu finds no WebGPU adapter and falls back to WebGL2 (on SwiftShader) by itself.
-    webgl2: ['--disable-gpu'],
-    // WebGPU on SwiftShader's Vulkan. Without the ANGLE/unsafe-SwiftShader pair screenshots come out blank.
-    // Playwright's own --enable-features (CDPScreenshotNewSurface, ...) would be overridden by ours, so repeat it.
-    webgpu: [
-        '--enable-unsafe-webgpu',
-        '--enable-features=Vulkan,CDPScreenshotNewSurface',
-        '--use-vulkan=swiftshader',
-        '--use-webgpu-adapter=swiftshader',
-        '--use-angle=swiftshader',
-        '--enable-unsafe-swiftshader',
-    ],
-};
-
-const VIEWPORT = { width: 1280, height: 800 };
+import {
+    MODE_FLAGS, sleep, CheckFailed, check, launch, newRecordedPage, readStatus, crashText, waitForStatus,
+    analysePng, looksBlank, fmt,
+} from './common.mjs';
 
 function parseArgs(argv) {
-    const args = { url: null, mode: null, out: 'target/e2e', timeoutSecs: 180 };
+    const args = {
+        url: null, mode: null, out: 'target/e2e', timeoutSecs: 180, nativeDigests: null, digestBin: null,
+        benchFollowers: 1000, benchSteps: 200, label: null,
+    };
     for (let i = 0; i < argv.length; i++) {
         const next = () => {
             if (i + 1 >= argv.length) usage(`${argv[i]} needs a value`);
@@ -47,6 +38,11 @@ function parseArgs(argv) {
             case '--mode': args.mode = next(); break;
             case '--out': args.out = next(); break;
             case '--timeout-secs': args.timeoutSecs = Number(next()); break;
+            case '--native-digests': args.nativeDigests = next(); break;
+            case '--digest-bin': args.digestBin = next(); break;
+            case '--bench-followers': args.benchFollowers = Number(next()); break;
+            case '--bench-steps': args.benchSteps = Number(next()); break;
+            case '--label': args.label = next(); break;
             case '-h': case '--help': usage(null); break;
             default: usage(`unknown argument ${argv[i]}`);
         }
@@ -54,80 +50,17 @@ function parseArgs(argv) {
     if (!args.url) usage('--url is required');
     if (!(args.mode in MODE_FLAGS)) usage(`--mode must be one of ${Object.keys(MODE_FLAGS).join(', ')}`);
     if (!(args.timeoutSecs > 0)) usage('--timeout-secs must be a positive number');
+    if (!(Number.isInteger(args.benchFollowers) && args.benchFollowers >= 0)) usage('--bench-followers must be an integer >= 0 (0 skips)');
+    if (!(Number.isInteger(args.benchSteps) && args.benchSteps >= 1)) usage('--bench-steps must be an integer >= 1');
+    args.label ??= args.mode;
     return args;
 }
 
 function usage(problem) {
     if (problem) console.error(`e2e: ${problem}`);
-    console.error('usage: node web/e2e.mjs --url URL --mode webgl2|webgpu [--out DIR] [--timeout-secs N]');
+    console.error('usage: node web/e2e.mjs --url URL --mode webgl2|webgpu [--out DIR] [--timeout-secs N] ' +
+        '[--native-digests FILE] [--digest-bin PATH] [--bench-followers N] [--bench-steps N] [--label NAME]');
     process.exit(problem ? 2 : 0);
-}
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-/** A failed check: its message is what the user reads. */
-class CheckFailed extends Error {}
-
-function check(condition, message) {
-    if (!condition) throw new CheckFailed(message);
-}
-
-async function readStatus(page) {
-    return page.evaluate(() => window.__containment ?? null);
-}
-
-/** The crash/loading area's text if the app shows a crash, else null. */
-async function crashText(page) {
-    return page.evaluate(() => {
-        const el = document.getElementById('loading_text');
-        return el && el.classList.contains('crashed') ? el.innerText : null;
-    });
-}
-
-/** Wait until `pred(status)` holds, failing early on a crash message, a page error or the deadline. */
-async function waitForStatus(page, pred, what, timeoutMs, errors) {
-    const deadline = Date.now() + timeoutMs;
-    let status = null;
-    while (Date.now() < deadline) {
-        const crash = await crashText(page);
-        check(crash === null, `the page shows a crash while waiting for ${what}:\n${crash}`);
-        check(errors.page.length === 0, `page error while waiting for ${what}: ${errors.page[0]}`);
-        status = await readStatus(page);
-        if (status && pred(status)) return status;
-        await sleep(100);
-    }
-    throw new CheckFailed(`timed out after ${timeoutMs / 1000} s waiting for ${what}; last status: ${JSON.stringify(status)}`);
-}
-
-/** Count colours in a PNG by decoding it in a blank page (no PNG library needed). */
-async function analysePng(browser, pngBuffer) {
-    const page = await browser.newPage();
-    try {
-        return await page.evaluate(async (b64) => {
-            const img = new Image();
-            img.src = `data:image/png;base64,${b64}`;
-            await img.decode();
-            const canvas = new OffscreenCanvas(img.width, img.height);
-            const ctx = canvas.getContext('2d');
-            ctx.drawImage(img, 0, 0);
-            const data = ctx.getImageData(0, 0, img.width, img.height).data;
-            const counts = new Map();
-            for (let i = 0; i < data.length; i += 4) {
-                const key = (data[i] << 16) | (data[i + 1] << 8) | data[i + 2];
-                counts.set(key, (counts.get(key) ?? 0) + 1);
-            }
-            const pixels = data.length / 4;
-            const top = Math.max(...counts.values());
-            return {
-                width: img.width,
-                height: img.height,
-                distinct_colours: counts.size,
-                most_common_colour_fraction: top / pixels,
-            };
-        }, pngBuffer.toString('base64'));
-    } finally {
-        await page.close();
-    }
 }
 
 /** Press Space on the canvas (the app's play/pause shortcut) and wait for `playing` to become `want`. */
@@ -137,30 +70,56 @@ async function togglePlaying(page, want, errors) {
     return waitForStatus(page, (s) => s.playing === want, `playing = ${want} after pressing Space`, 5000, errors);
 }
 
+/** The fields of a run digest that must agree bit for bit between builds. */
+const DIGEST_FIELDS = ['steps', 'state_digest', 'csv_fnv1a', 'csv_bytes', 'error'];
+
+function sameDigest(a, b) {
+    return DIGEST_FIELDS.every((k) => a?.[k] === b?.[k]);
+}
+
+/** Call a window.__containment_api function in the page; a thrown Rust error comes back as { error }. */
+async function callApi(page, fn, ...fnArgs) {
+    return page.evaluate(async ([fn, fnArgs]) => {
+        const api = window.__containment_api;
+        if (!api || typeof api[fn] !== 'function') return { missing: true };
+        const t0 = performance.now();
+        try {
+            const value = api[fn](...fnArgs);
+            return { value, wall_ms: performance.now() - t0 };
+        } catch (e) {
+            return { error: String(e && e.message ? e.message : e) };
+        }
+    }, [fn, fnArgs]);
+}
+
+async function unwrapApi(page, what, fn, ...fnArgs) {
+    const r = await callApi(page, fn, ...fnArgs);
+    check(!r.missing, `window.__containment_api.${fn} is missing (web/loader.js sets it after the module loads)`);
+    check(r.error === undefined, `${what}: ${fn} threw: ${r.error}`);
+    return r;
+}
+
+/** Native digest of the paper preset to `steps`, from the example binary (`digest --steps N paper`). */
+function nativeDigestAt(bin, name, steps) {
+    const p = spawnSync(bin, ['--steps', String(steps), name], { encoding: 'utf8', timeout: 120_000 });
+    check(p.status === 0, `${bin} --steps ${steps} ${name} failed (${p.status}): ${p.stderr}`);
+    return JSON.parse(p.stdout)[0].digest;
+}
+
 async function run(args) {
     const outDir = resolve(args.out);
     mkdirSync(outDir, { recursive: true });
-    const shotPath = join(outDir, `${args.mode}.png`);
-    const errors = { console: [], page: [] };
-    const warnings = [];
-    const result = { mode: args.mode, url: args.url, ok: false, screenshot: shotPath };
+    const shotPath = join(outDir, `${args.label}.png`);
+    const result = { mode: args.mode, label: args.label, url: args.url, ok: false, screenshot: shotPath };
+    const native = args.nativeDigests ? JSON.parse(readFileSync(args.nativeDigests, 'utf8')) : null;
 
-    const browser = await chromium.launch({
-        executablePath: CHROMIUM,
-        headless: true,
-        args: [...COMMON_FLAGS, ...MODE_FLAGS[args.mode]],
-        timeout: 60_000,
-    });
+    const browser = await launch(args.mode);
+    let errors = { console: [], page: [], warnings: [] };
     try {
         result.browser_version = browser.version();
-        const page = await browser.newPage({ viewport: VIEWPORT });
-        page.on('console', (msg) => {
-            const text = `${msg.text()} (${msg.location().url || 'page'})`;
-            if (msg.type() === 'error') errors.console.push(text);
-            else if (msg.type() === 'warning') warnings.push(text);
-        });
-        page.on('pageerror', (err) => errors.page.push(err.stack ?? String(err)));
-        page.on('crash', () => errors.page.push('the renderer process crashed'));
+        const rec = await newRecordedPage(browser);
+        const page = rec.page;
+        errors = rec.errors;
 
         const timeoutMs = args.timeoutSecs * 1000;
         const navStart = Date.now();
@@ -209,7 +168,7 @@ async function run(args) {
         const png = await page.screenshot({ path: shotPath });
         const image = await analysePng(browser, png);
         result.image = image;
-        check(image.distinct_colours >= 32 && image.most_common_colour_fraction < 0.98,
+        check(!looksBlank(image),
             `the screenshot looks blank: ${image.distinct_colours} colours, ` +
             `${(image.most_common_colour_fraction * 100).toFixed(1)} % of pixels one colour (${shotPath})`);
 
@@ -220,11 +179,58 @@ async function run(args) {
         status = await readStatus(page);
         check(status.sim_time_secs === pausedAt,
             `sim time moved while paused: ${pausedAt} → ${status.sim_time_secs}`);
-        status = await togglePlaying(page, true, errors);
-        status = await waitForStatus(page, (s) => s.sim_time_secs > pausedAt, 'sim time to move after resuming', 5000, errors);
-        result.interaction = `Space paused at t = ${pausedAt.toFixed(3)} s and resumed`;
 
-        // 6. Nothing went wrong along the way.
+        // 6. The paused app's state is bit for bit that of a fresh run to the same step count: in the page (the
+        //    wasm run_digest) and natively (the example binary). The app is untouched apart from Space, so it runs
+        //    the paper preset at its own dt.
+        check(status.scenario === 'paper', `the app should start on the paper preset, runs '${status.scenario}'`);
+        const live = await unwrapApi(page, 'live digest', 'run_digest_steps', 'paper', status.step_index);
+        result.live_digest = {
+            step_index: status.step_index, app: status.digest, wasm_run: live.value.state_digest,
+        };
+        check(live.value.state_digest === status.digest,
+            `the paused app (step ${status.step_index}) has state digest ${status.digest}, ` +
+            `a fresh wasm run to that step has ${live.value.state_digest}`);
+        if (args.digestBin) {
+            const nat = nativeDigestAt(args.digestBin, 'paper', status.step_index);
+            result.live_digest.native_run = nat.state_digest;
+            check(nat.state_digest === status.digest,
+                `the paused app (step ${status.step_index}) has state digest ${status.digest}, ` +
+                `the native run to that step has ${nat.state_digest}`);
+        }
+
+        status = await togglePlaying(page, true, errors);
+        const resumedFrom = status.sim_time_secs;
+        status = await waitForStatus(page, (s) => s.sim_time_secs > resumedFrom, 'sim time to move after resuming', 5000, errors);
+        result.interaction = `Space paused at t = ${pausedAt.toFixed(3)} s (step ${result.live_digest.step_index}, ` +
+            `digest ${result.live_digest.app} = fresh wasm run${args.digestBin ? ' = native run' : ''}) and resumed`;
+
+        // 7. Every native run digest is reproduced by the wasm build, bit for bit.
+        if (native) {
+            result.digests = [];
+            const mismatches = [];
+            for (const { spec, digest: want } of native) {
+                const [name, secsText] = spec.split('@');
+                const secs = secsText === undefined ? undefined : Number(secsText);
+                const r = await unwrapApi(page, `run digest of ${spec}`, 'run_digest', name, secs);
+                const got = r.value;
+                const match = sameDigest(got, want);
+                result.digests.push({ spec, match, wasm: got, native: want, wasm_wall_ms: r.wall_ms });
+                if (!match) mismatches.push(`${spec}:\n      native ${JSON.stringify(want)}\n      wasm   ${JSON.stringify(got)}`);
+            }
+            check(mismatches.length === 0, `wasm and native runs differ:\n    ${mismatches.join('\n    ')}`);
+        }
+
+        // 8. Browser scale: bare Simulation::step of N AUV followers at dt = 1 ms, timed in the page.
+        if (args.benchFollowers > 0) {
+            const r = await unwrapApi(page, 'bench', 'bench', 'auv', args.benchFollowers, args.benchSteps);
+            result.bench = r.value;
+        }
+
+        // 9. The app still runs after all that blocking work, and nothing went wrong along the way.
+        status = await readStatus(page);
+        const framesBefore = status.frames;
+        await waitForStatus(page, (s) => s.frames > framesBefore + 2, 'frames after the digest runs', 10_000, errors);
         const crash = await crashText(page);
         check(crash === null, `the page shows a crash:\n${crash}`);
         check(errors.page.length === 0, `page errors:\n  ${errors.page.join('\n  ')}`);
@@ -239,28 +245,36 @@ async function run(args) {
             if (pages.length) await pages[0].screenshot({ path: shotPath });
         } catch { /* the screenshot of a failure is a bonus */ }
     } finally {
-        result.console_warnings = warnings;
+        result.console_warnings = errors.warnings;
         await browser.close();
     }
-    writeFileSync(join(outDir, `${args.mode}.json`), JSON.stringify(result, null, 2) + '\n');
+    writeFileSync(join(outDir, `${args.label}.json`), JSON.stringify(result, null, 2) + '\n');
     return result;
 }
-
-const fmt = (x, digits = 1) => (typeof x === 'number' ? x.toFixed(digits) : String(x));
 
 const args = parseArgs(process.argv.slice(2));
 const r = await run(args);
 if (r.ok) {
-    console.log(`e2e ${r.mode}: PASS (${r.backend}, adapter '${r.adapter}', ${r.browser_version}, software rendering)`);
+    console.log(`e2e ${r.label}: PASS (${r.backend}, adapter '${r.adapter}', ${r.browser_version}, software rendering)`);
     console.log(`  first frame ${fmt(r.first_frame_ms, 0)} ms after navigation, sim time > 0 at ${fmt(r.first_sim_advance_ms, 0)} ms`);
     console.log(`  fps ${fmt(r.fps)} (page-side ${fmt(r.shell_fps)}), real-time factor ${fmt(r.real_time_factor, 2)}, ` +
         `sim t = ${fmt(r.sim_time_secs, 2)} s, ${r.followers} followers`);
     console.log(`  ${r.interaction}`);
+    for (const d of r.digests ?? []) {
+        console.log(`  digest ${d.spec.padEnd(16)} ${d.match ? 'match' : 'MISMATCH'}: ${d.wasm.steps} steps, ` +
+            `state ${d.wasm.state_digest}, csv ${d.wasm.csv_fnv1a} (${d.wasm.csv_bytes} bytes), ${fmt(d.wasm_wall_ms, 0)} ms in the page`);
+    }
+    if (r.bench) {
+        const b = r.bench;
+        console.log(`  bench ${b.followers} ${b.model} followers, dt ${b.dt_secs} s, ${b.steps} steps: ` +
+            `${fmt(b.wall_secs, 3)} s, ${fmt(b.follower_steps_per_sec / 1e6, 3)} M follower-steps/s, ` +
+            `${fmt(b.ns_per_follower_step, 0)} ns/follower-step, real-time factor ${fmt(b.real_time_factor, 3)}`);
+    }
     console.log(`  screenshot ${r.screenshot} (${r.image.distinct_colours} colours)`);
-    if (r.console_warnings.length) console.log(`  ${r.console_warnings.length} console warning(s), see ${args.mode}.json`);
+    if (r.console_warnings.length) console.log(`  ${r.console_warnings.length} console warning(s), see ${r.label}.json`);
     process.exit(0);
 } else {
-    console.error(`e2e ${r.mode}: FAIL: ${r.error}`);
-    console.error(`  screenshot (if any): ${r.screenshot}; details: ${join(resolve(args.out), `${args.mode}.json`)}`);
+    console.error(`e2e ${r.label}: FAIL: ${r.error}`);
+    console.error(`  screenshot (if any): ${r.screenshot}; details: ${join(resolve(args.out), `${r.label}.json`)}`);
     process.exit(1);
 }

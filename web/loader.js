@@ -1,7 +1,9 @@
 // Loads the wasm-bindgen output (containment.js + containment_bg.wasm, made by scripts/build-web.sh).
 // Instantiating the module runs the binary's main(), which starts eframe; a failure to even load
 // (no WebAssembly, a missing file) is shown in the page the same way as a crash inside the app.
-import init from './containment.js';
+// Once loaded, the module's test hooks (src/app/web.rs) are on window.__containment_api for web/e2e.mjs:
+// run_digest(name, secs?), run_digest_steps(name, steps), bench(model, followers, steps).
+import init, * as wasm from './containment.js';
 
 function showLoadFailure(error) {
     console.error('containment: could not load the app:', error);
@@ -21,5 +23,13 @@ function showLoadFailure(error) {
 if (typeof WebAssembly !== 'object') {
     showLoadFailure('this browser has no WebAssembly');
 } else {
-    init().catch(showLoadFailure);
+    init()
+        .then(() => {
+            window.__containment_api = Object.freeze({
+                run_digest: wasm.containment_run_digest,
+                run_digest_steps: wasm.containment_run_digest_steps,
+                bench: wasm.containment_bench,
+            });
+        })
+        .catch(showLoadFailure);
 }

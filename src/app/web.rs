@@ -363,3 +363,102 @@ fn js_error_text(value: &JsValue) -> String {
     }
     value.as_string().unwrap_or_else(|| format!("{value:?}"))
 }
+
+/// Run the scenario `name` (a preset, or `swarm-auv-N` / `swarm-di-N`) as `containment run` does, to `secs`
+/// (its own horizon when `undefined`), and return its [`crate::digest::RunDigest`] as a plain object
+/// (`scenario`, `steps`, `sim_time_secs`, `state_digest`, `csv_fnv1a`, `csv_bytes`, `error`). The e2e test
+/// compares it with the native CLI's digests. It blocks the page for the length of the run.
+///
+/// # Errors
+/// An unknown name, an invalid horizon (the validation message) or a CSV failure, as a JS string.
+#[wasm_bindgen]
+pub fn containment_run_digest(name: &str, secs: Option<f64>) -> Result<JsValue, JsValue> {
+    let scenario = named_scenario(name)?;
+    let digest = crate::digest::run_digest(&scenario, secs)?;
+    to_js_object(&digest)
+}
+
+/// [`containment_run_digest`] to exactly `steps` RK4 steps, to compare with the app paused at `step_index`.
+///
+/// # Errors
+/// As [`containment_run_digest`].
+#[wasm_bindgen]
+pub fn containment_run_digest_steps(name: &str, steps: u32) -> Result<JsValue, JsValue> {
+    let scenario = named_scenario(name)?;
+    let digest = crate::digest::run_digest_steps(&scenario, u64::from(steps))?;
+    to_js_object(&digest)
+}
+
+/// Time `steps` bare [`crate::sim::Simulation::step`]s (no recording) of a generated swarm of `followers`
+/// plants (`model`: `auv` or `di`) at dt = 1 ms with `performance.now()`, after a short warm-up. Returns
+/// `{model, followers, steps, dt_secs, wall_secs, follower_steps_per_sec, ns_per_follower_step,
+/// real_time_factor}`; the numbers are measurements, for a report, not for assertions.
+///
+/// # Errors
+/// An unknown model, zero followers or steps, no performance clock, or a diverged step.
+#[wasm_bindgen]
+pub fn containment_bench(model: &str, followers: u32, steps: u32) -> Result<JsValue, JsValue> {
+    const DT_SECS: f64 = 0.001;
+    const WARM_UP_STEPS: u32 = 5;
+    let swarm_model = crate::digest::swarm_model(model).ok_or_else(|| {
+        format!("containment_bench: unknown model {model:?} (use \"auv\" or \"di\")")
+    })?;
+    if followers == 0 || steps == 0 {
+        return Err("containment_bench: followers and steps must be at least 1".into());
+    }
+    let mut scenario =
+        crate::sim::presets::swarm(followers as usize, swarm_model, crate::digest::SWARM_SEED);
+    scenario.integration.dt_secs = DT_SECS;
+    let mut sim = crate::sim::Simulation::new(&scenario)
+        .map_err(|r| format!("containment_bench: invalid swarm:\n{r}"))?;
+    let performance = web_sys::window()
+        .and_then(|w| w.performance())
+        .ok_or("containment_bench: the page has no performance clock")?;
+    let step = |sim: &mut crate::sim::Simulation| {
+        sim.step()
+            .map_err(|e| format!("containment_bench: step {} failed: {e}", sim.step_index()))
+    };
+    for _ in 0..WARM_UP_STEPS {
+        step(&mut sim)?;
+    }
+    let start_ms = performance.now();
+    for _ in 0..steps {
+        step(&mut sim)?;
+    }
+    let wall_secs = (performance.now() - start_ms) / 1000.0;
+    let follower_steps = f64::from(followers) * f64::from(steps);
+    // A clock coarser than the run reads 0: report infinity rather than divide by zero silently.
+    let per_sec = |x: f64| {
+        if wall_secs > 0.0 {
+            x / wall_secs
+        } else {
+            f64::INFINITY
+        }
+    };
+    let report = serde_json::json!({
+        "model": model,
+        "followers": followers,
+        "steps": steps,
+        "dt_secs": DT_SECS,
+        "wall_secs": wall_secs,
+        "follower_steps_per_sec": per_sec(follower_steps),
+        "ns_per_follower_step": wall_secs * 1e9 / follower_steps,
+        "real_time_factor": per_sec(f64::from(steps) * DT_SECS),
+    });
+    to_js_object(&report)
+}
+
+fn named_scenario(name: &str) -> Result<crate::sim::Scenario, String> {
+    crate::digest::named_scenario(name).ok_or_else(|| {
+        format!(
+            "no scenario named {name:?}: use a preset ({}) or swarm-auv-N / swarm-di-N",
+            crate::sim::presets::names().join(", ")
+        )
+    })
+}
+
+/// A serialisable value as a plain JS object (through JSON, so no wasm handles reach the page).
+fn to_js_object(value: &impl serde::Serialize) -> Result<JsValue, JsValue> {
+    let text = serde_json::to_string(value).map_err(|e| format!("could not serialise: {e}"))?;
+    js_sys::JSON::parse(&text)
+}
