@@ -16,10 +16,13 @@ cargo clippy --no-default-features --all-targets -- -D warnings
 cargo clippy --all-targets -- -D warnings
 step "core compiles for wasm32 without the app"
 cargo check --no-default-features --lib --target wasm32-unknown-unknown
-step "core, CLI and figure tests (no GUI crates)"
-cargo test --no-default-features
+step "core, CLI and figure tests (no GUI crates), bad-input tests and 60 s of fuzzing"
+CONTAINMENT_FUZZ_SECS=60 cargo test --no-default-features
 step "app UI tests (egui_kittest, no GPU)"
 cargo test --test app_ui
+step "one hour of simulated time, memory bounded (counting allocator)"
+cargo test --test long_run
+cargo test --test app_bad_input
 step "native app under Xvfb"
 bash scripts/e2e-native.sh
 step "web app in headless Chromium (WebGL2 and WebGPU)"
