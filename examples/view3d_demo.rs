@@ -159,6 +159,7 @@ mod demo {
                             .map(|j| follower(i, t - 10.0 + j as f32 * 10.0 / 79.0, planar).0)
                             .collect(),
                         equilibrium: q,
+                        ring: true,
                     }
                 })
                 .collect();
@@ -176,6 +177,7 @@ mod demo {
                     color: FOLLOWER_COLORS[n % 5],
                     trail: Vec::new(),
                     equilibrium: c,
+                    ring: true,
                 });
             }
             let vertices = leaders.clone();

@@ -433,3 +433,109 @@ fn dropping_scenario_files_opens_them_or_explains_why_not() {
     assert!(h.state().error_text().is_none());
     h.get_by_label_contains("loaded demo.toml");
 }
+
+/// Shapes painted in the last frame, nested `Shape::Vec`s flattened.
+fn shape_count(h: &Harness<'static, ContainmentApp>) -> usize {
+    fn count(s: &egui::Shape) -> usize {
+        match s {
+            egui::Shape::Vec(v) => v.iter().map(count).sum(),
+            _ => 1,
+        }
+    }
+    h.output().shapes.iter().map(|c| count(&c.shape)).sum()
+}
+
+/// AccessKit nodes (widgets and labels) of the last frame.
+fn node_count(h: &Harness<'static, ContainmentApp>) -> usize {
+    h.query_all(egui_kittest::kittest::by().predicate(|_| true))
+        .count()
+}
+
+/// Shapes and nodes of the frame on each side tab × plot tab (the largest of each).
+fn drawn_per_tab(h: &mut Harness<'static, ContainmentApp>) -> (usize, usize) {
+    let (mut shapes, mut nodes) = (0, 0);
+    for side in ["Gains (live)", "Topology (live)", "Scenario & checks"] {
+        tab(h, side);
+        for plot in ["e1 per coordinate (Fig. 4)", "Effort (Fig. 5)", "Overview"] {
+            h.get_by_label(plot).click();
+            h.run_steps(2);
+            shapes = shapes.max(shape_count(h));
+            nodes = nodes.max(node_count(h));
+        }
+    }
+    (shapes, nodes)
+}
+
+#[test]
+fn the_swarm_form_runs_2000_followers_and_what_is_drawn_does_not_grow_with_n() {
+    // Scenario → Swarm…: 2,000 followers on a random geometric graph, Generate. The app runs the
+    // swarm and frames step it. On every side tab and plot tab, the shapes painted and the
+    // widgets built for 2,000 followers are no more than for 1,100 (both above every per-follower
+    // drawing limit) plus a small constant: nothing on screen scales with N. The plots summarise
+    // the swarm, the graph is summarised, trails are for a subset, each with a note saying so.
+    let mut h = paused_app();
+    h.get_by_label("Scenario").click();
+    h.run_steps(2);
+    h.get_by_label("Swarm…").click();
+    h.run_steps(2);
+    assert!(h.state().swarm_form_open());
+    slider(&h, "followers N").set_value_accesskit(2000.0);
+    h.run_steps(2);
+    h.get_by_label("random geometric").click();
+    h.run_steps(2);
+    h.get_by_label("Generate").click();
+    h.run_steps(3);
+    let st = h.state().status();
+    assert_eq!(st.followers, 2000, "{:?}", h.state().error_text());
+    assert!(st.playing && !h.state().swarm_form_open());
+    assert!(st.sim_time_secs > 0.0, "the swarm steps");
+    assert_eq!(h.state().settings().swarm.followers, 2000);
+    h.get_by_label("Followers (10 of 2000)");
+    h.get_by_label_contains("over all 2000 followers: median, 90th percentile");
+    h.get_by_label_contains(
+        "trails and equilibrium rings for every 4th follower only (500 of 2000)",
+    );
+    tab(&mut h, "Topology (live)");
+    h.get_by_label_contains("The graph is drawn up to 1000 followers");
+    let big = drawn_per_tab(&mut h);
+
+    let spec = containment::sim::presets::SwarmSpec {
+        followers: 1100,
+        ..h.state().settings().swarm
+    };
+    h.state_mut().generate_swarm(spec).expect("valid");
+    h.run_steps(2);
+    assert_eq!(h.state().status().followers, 1100);
+    let small = drawn_per_tab(&mut h);
+    println!("shapes, nodes: 1,100 followers {small:?}; 2,000 followers {big:?}");
+    assert!(big.0 <= small.0 + 100, "shapes: {small:?} → {big:?}");
+    assert!(big.1 <= small.1 + 20, "widgets: {small:?} → {big:?}");
+}
+
+#[test]
+fn a_bad_swarm_is_refused_with_a_message_and_keeps_the_run() {
+    // A spec out of range (from a stale settings file or the API) is refused in the form with the
+    // field named; the running scenario is untouched. A bad short name says what is wrong.
+    let mut h = paused_app();
+    let before = h.state().status();
+    let bad = containment::sim::presets::SwarmSpec {
+        leaders: 0,
+        ..Default::default()
+    };
+    let err = h.state_mut().generate_swarm(bad).expect_err("refused");
+    assert!(err.contains("leaders"), "{err}");
+    h.get_by_label("Scenario").click();
+    h.run_steps(2);
+    h.get_by_label("Swarm…").click();
+    h.run_steps(2);
+    h.get_by_label_contains("the swarm was not generated");
+    assert_eq!(h.state().status().digest, before.digest);
+    let err = h
+        .state_mut()
+        .load_named("swarm:100:boat")
+        .expect_err("refused");
+    assert!(err.contains("model"), "{err}");
+    assert_eq!(h.state().status().scenario, "paper");
+    assert!(h.state_mut().load_named("swarm:30:auv:geo").is_ok());
+    assert_eq!(h.state().status().followers, 30);
+}

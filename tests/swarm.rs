@@ -233,6 +233,40 @@ fn bad_specs_are_refused_with_the_field_named() {
 }
 
 #[test]
+fn short_swarm_names_parse_or_say_what_is_wrong() {
+    // `swarm:N[:model[:graph[:L[:seed]]]]` (the app's CONTAINMENT_PRESET): good names give the
+    // spec they spell; bad ones an error naming the field, never a panic.
+    let sp = SwarmSpec::parse_short("swarm:1000:auv").expect("valid");
+    assert_eq!(
+        (sp.followers, sp.model, sp.leaders),
+        (1000, SwarmModel::Auv, 4)
+    );
+    let sp = SwarmSpec::parse_short("swarm:5000:double:geo1.25:6:3").expect("valid");
+    assert_eq!(sp.graph, SwarmGraph::RandomGeometric { radius: 1.25 });
+    assert_eq!((sp.leaders, sp.seed), (6, 3));
+    assert_eq!(
+        SwarmSpec::parse_short("swarm:10:arm:ring3").map(|s| s.graph),
+        Ok(SwarmGraph::RingLattice { k: 3 })
+    );
+    for (bad, field) in [
+        ("swarm:", "followers"),
+        ("swarm:-5", "followers"),
+        ("swarm:0", "followers"),
+        ("swarm:10:boat", "model"),
+        ("swarm:10:auv:tree", "graph"),
+        ("swarm:10:auv:ringx", "graph.k"),
+        ("swarm:10:auv:geo0.1", "graph.radius"),
+        ("swarm:10:auv:ring:0", "leaders"),
+        ("swarm:10:auv:ring:4:x", "seed"),
+        ("swarm:10:auv:ring:4:1:more", "name"),
+        ("paper", "name"),
+    ] {
+        let e = SwarmSpec::parse_short(bad).expect_err(bad);
+        assert_eq!(e.field, field, "{bad}: {e}");
+    }
+}
+
+#[test]
 fn the_same_spec_gives_the_same_swarm_and_the_seed_matters() {
     // Generation is deterministic (the app and a file export agree); another seed moves followers.
     let sp = spec(

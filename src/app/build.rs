@@ -1,5 +1,6 @@
 //! Turning a run (live, or a scrubbed sample) into the plain [`Scene3d`] the 3D view draws.
-//! Work is bounded for large networks: trails are downsampled to a fixed number of points.
+//! Work is bounded for large networks: trails are downsampled to a fixed number of points, and
+//! above [`MAX_TRAILS`] followers only every k-th follower gets a trail and an equilibrium ring.
 
 use super::scene::{BodyShape, FollowerDraw, Polyline, Scene3d};
 use super::theme;
@@ -73,6 +74,14 @@ fn trail_points(n: usize) -> usize {
     }
 }
 
+/// Followers with a trail and an equilibrium ring at most: above this, every k-th follower.
+pub const MAX_TRAILS: usize = 500;
+
+/// Every how many followers one gets a trail and a ring (1: all of them).
+pub fn trail_stride(num_followers: usize) -> usize {
+    num_followers.div_ceil(MAX_TRAILS).max(1)
+}
+
 /// Samples in `(t − TRAIL_SECS, t]`, thinned to at most `max` (always keeping the last).
 fn trail_samples(samples: &[Sample], t: f64, max: usize) -> Vec<&Sample> {
     let start = samples.partition_point(|s| s.t_secs < t - TRAIL_SECS);
@@ -96,6 +105,7 @@ pub fn build_scene(run: &Run, at: &Instant3d) -> Scene3d {
     let sim = run.sim();
     let (m, nf, nl) = (sim.dim(), sim.num_followers(), sim.num_leaders());
     let trail = trail_samples(run.recorder().samples(), at.t_secs, trail_points(nf));
+    let stride = trail_stride(nf);
     let arms = sim
         .models()
         .iter()
@@ -161,8 +171,16 @@ pub fn build_scene(run: &Run, at: &Instant3d) -> Scene3d {
             ),
             _ => (BodyShape::Sphere, [0.0; 3]),
         };
-        let mut tr: Vec<[f32; 3]> = trail.iter().map(|s| pos3(s.follower_q(i, m))).collect();
-        tr.push(pos3(q));
+        let marked = i % stride == 0;
+        let tr: Vec<[f32; 3]> = if marked {
+            trail
+                .iter()
+                .map(|s| pos3(s.follower_q(i, m)))
+                .chain(std::iter::once(pos3(q)))
+                .collect()
+        } else {
+            Vec::new()
+        };
         scene.followers.push(FollowerDraw {
             position: pos3(q),
             rpy,
@@ -170,6 +188,7 @@ pub fn build_scene(run: &Run, at: &Instant3d) -> Scene3d {
             color: theme::linear(theme::follower(i)),
             trail: tr,
             equilibrium: pos3(slot(&at.equilibrium_q, i, m)),
+            ring: marked,
         });
     }
 
@@ -256,9 +275,47 @@ mod tests {
                     .all(|f| f.trail.len() <= trail_points(s.followers.len()) + 2)
             );
             assert_eq!(scene.planar, s.dim < 3);
+            assert!(
+                scene
+                    .followers
+                    .iter()
+                    .all(|f| f.ring && !f.trail.is_empty())
+            );
             if name == "arms" {
                 assert_eq!(scene.polylines.len(), 2 * s.followers.len());
             }
         }
+    }
+
+    #[test]
+    fn large_swarms_draw_trails_and_rings_for_at_most_max_trails_followers() {
+        // 5,000 followers: every follower is drawn, at most MAX_TRAILS have a trail or a ring,
+        // and the trails are spread over the swarm (the last marked index is near the end).
+        let spec = presets::SwarmSpec {
+            followers: 5000,
+            ..presets::SwarmSpec::default()
+        };
+        let s = spec.build().expect("in range");
+        let mut run = Run::new(&s, 64 << 20).expect("valid");
+        for _ in 0..50 {
+            run.step().expect("steps");
+        }
+        let scene = build_scene(&run, &Instant3d::live(run.sim()));
+        assert_eq!(scene.followers.len(), 5000);
+        let marked: Vec<usize> = (0..5000)
+            .filter(|&i| scene.followers[i].ring || !scene.followers[i].trail.is_empty())
+            .collect();
+        assert!(
+            marked.len() <= MAX_TRAILS && marked.len() >= MAX_TRAILS / 2,
+            "{}",
+            marked.len()
+        );
+        assert!(
+            marked
+                .last()
+                .is_some_and(|&i| i >= 5000 - 2 * trail_stride(5000))
+        );
+        let points: usize = scene.followers.iter().map(|f| f.trail.len()).sum();
+        assert!(points <= MAX_TRAILS * (trail_points(5000) + 2));
     }
 }

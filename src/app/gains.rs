@@ -98,6 +98,49 @@ pub struct GainsOutcome {
     pub error: Option<String>,
 }
 
+/// Rows shown at once in the follower list of the target picker.
+const PICKER_ROWS: f32 = 12.0;
+
+/// The followers of the target picker, behind a name filter (above 20 followers), as a virtual
+/// list: a frame builds only the rows in view, whatever the swarm's size.
+fn follower_rows(ui: &mut egui::Ui, run: &Run, target: &mut Target) {
+    let followers = &run.sim().scenario().followers;
+    let filter_id = egui::Id::unique("gain_target_filter");
+    let mut filter: String = ui.data_mut(|d| d.get_temp(filter_id).unwrap_or_default());
+    if followers.len() > 20 {
+        ui.add(
+            egui::TextEdit::singleline(&mut filter)
+                .hint_text("filter, e.g. F12")
+                .desired_width(140.0),
+        )
+        .accessible_name("filter followers");
+        ui.data_mut(|d| d.insert_temp(filter_id, filter.clone()));
+    }
+    let needle = filter.trim().to_lowercase();
+    let shown: Vec<usize> = (0..followers.len())
+        .filter(|&i| {
+            needle.is_empty()
+                || followers
+                    .get(i)
+                    .is_some_and(|f| f.name.to_lowercase().contains(&needle))
+        })
+        .collect();
+    if shown.is_empty() {
+        ui.label("no follower matches");
+        return;
+    }
+    let row_h = ui.spacing().interact_size.y;
+    egui::ScrollArea::vertical()
+        .max_height(row_h * PICKER_ROWS)
+        .show_rows(ui, row_h, shown.len(), |ui, rows| {
+            for &i in shown.get(rows).unwrap_or(&[]) {
+                if let Some(f) = followers.get(i) {
+                    ui.selectable_value(target, Some(i), f.name.as_str());
+                }
+            }
+        });
+}
+
 /// Draw the gain panel for `target` and apply edits to the running simulation.
 pub fn gains_ui(
     ui: &mut egui::Ui,
@@ -109,27 +152,25 @@ pub fn gains_ui(
     let mut out = GainsOutcome::default();
     let nf = run.sim().num_followers();
     let m = run.sim().dim();
-    let names: Vec<String> = run
-        .sim()
-        .scenario()
-        .followers
-        .iter()
-        .map(|f| f.name.clone())
-        .collect();
     let coords = metrics::coordinate_names(run.sim());
+    let name_of = |i: usize| {
+        run.sim()
+            .scenario()
+            .followers
+            .get(i)
+            .map(|f| f.name.clone())
+    };
 
     ui.horizontal(|ui| {
         ui.label("Apply to");
         let current = target
-            .and_then(|i| names.get(i).cloned())
+            .and_then(name_of)
             .unwrap_or_else(|| "all followers".to_owned());
         egui::ComboBox::from_id_salt("gain_target")
             .selected_text(current)
             .show_ui(ui, |ui| {
                 ui.selectable_value(target, None, "all followers");
-                for (i, n) in names.iter().enumerate().take(1000) {
-                    ui.selectable_value(target, Some(i), n.as_str());
-                }
+                follower_rows(ui, run, target);
             })
             .response
             .accessible_name("apply gains to");
@@ -242,7 +283,13 @@ pub fn gains_ui(
     };
     let c = Conditions::of(g);
     let who = target
-        .and_then(|i| names.get(i).cloned())
+        .and_then(|i| {
+            run.sim()
+                .scenario()
+                .followers
+                .get(i)
+                .map(|f| f.name.clone())
+        })
         .unwrap_or_else(|| "all followers".to_owned());
     ui.label(RichText::new(format!("for {who}")).small().weak());
     let verdict = |ui: &mut egui::Ui, ok: bool, text: String| {

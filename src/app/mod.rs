@@ -25,6 +25,7 @@ pub use web::start as start_web;
 
 use crate::export;
 use crate::sim::check::{self, CheckReport};
+use crate::sim::presets::{SwarmGraph, SwarmModel, SwarmSpec};
 use crate::sim::{Run, Scenario, presets};
 use build::Instant3d;
 use egui::{Color32, RichText};
@@ -44,6 +45,8 @@ pub const HISTORY_BYTES: usize = 64 << 20;
 
 /// Followers above which L_B's eigenvalues (a dense O(F³) solve) are not computed in the UI.
 pub const EIGEN_UI_LIMIT: usize = 500;
+/// Above this many followers the flat view draws followers as one mesh, without rings.
+const FLAT_SHAPES_LIMIT: usize = 300;
 /// Followers drawn in the plots by default.
 const DEFAULT_PLOTTED: usize = 10;
 /// Step sizes offered [s].
@@ -65,6 +68,8 @@ pub struct UiSettings {
     pub view3d: View3d,
     /// The side panel's tab.
     pub side_tab: SideTab,
+    /// The last swarm asked for in the "Swarm…" form.
+    pub swarm: SwarmSpec,
 }
 
 /// Tabs of the side panel.
@@ -87,6 +92,7 @@ impl Default for UiSettings {
             side_panel: true,
             view3d: View3d::default(),
             side_tab: SideTab::Gains,
+            swarm: SwarmSpec::default(),
         }
     }
 }
@@ -159,6 +165,14 @@ pub struct ContainmentApp {
     files: Files,
     fps: f64,
     applied_theme: Option<bool>,
+    /// The "Swarm…" form is open.
+    swarm_form: bool,
+    /// Why the last swarm was not generated, shown in the form.
+    swarm_error: Option<String>,
+    /// Swarm-wide plot quantiles, memoised per recorded sample.
+    plot_cache: plots::PlotCache,
+    /// Native: where to write the status JSON once a second (`CONTAINMENT_STATUS_FILE`).
+    status_file: Option<(std::path::PathBuf, f64)>,
 }
 
 impl ContainmentApp {
@@ -174,6 +188,18 @@ impl ContainmentApp {
         }
         let mut app = Self::new_headless();
         app.settings = settings;
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            // CONTAINMENT_PRESET=swarm:1000:auv (or a preset name) starts on that scenario;
+            // CONTAINMENT_STATUS_FILE=path writes the status JSON there once a second.
+            if let Ok(name) = std::env::var("CONTAINMENT_PRESET")
+                && let Err(e) = app.load_named(&name)
+            {
+                log::error!("CONTAINMENT_PRESET={name}: {e}");
+            }
+            app.status_file = std::env::var_os("CONTAINMENT_STATUS_FILE")
+                .map(|p| (std::path::PathBuf::from(p), f64::NEG_INFINITY));
+        }
         theme::install_fonts(&cc.egui_ctx);
         theme::apply(&cc.egui_ctx, app.settings.dark);
         app.applied_theme = Some(app.settings.dark);
@@ -223,6 +249,10 @@ impl ContainmentApp {
             files: Files::default(),
             fps: 0.0,
             applied_theme: None,
+            swarm_form: false,
+            swarm_error: None,
+            plot_cache: plots::PlotCache::default(),
+            status_file: None,
         }
     }
 
@@ -352,6 +382,59 @@ impl ContainmentApp {
         }
     }
 
+    /// Generate the swarm `spec` and run it; a spec out of range or an invalid result leaves
+    /// the current run untouched, and the message is shown in the form and returned.
+    pub fn generate_swarm(&mut self, spec: SwarmSpec) -> Result<(), String> {
+        self.settings.swarm = spec;
+        let result = match spec.build() {
+            Ok(s) => {
+                let source = format!(
+                    "generated swarm: {} followers ({}), {} leaders, {}, seed {}",
+                    spec.followers,
+                    spec.model.label(),
+                    spec.leaders,
+                    spec.graph.label(),
+                    spec.seed
+                );
+                self.load_scenario(s, &source)
+            }
+            Err(e) => Err(format!(
+                "the swarm was not generated; the current run is unchanged.\n{e}"
+            )),
+        };
+        match &result {
+            Ok(()) => {
+                self.swarm_error = None;
+                self.swarm_form = false;
+                self.set_playing(true);
+            }
+            Err(msg) => self.swarm_error = Some(msg.clone()),
+        }
+        result
+    }
+
+    /// Run a preset by name, or a swarm written `swarm:N[:model[:graph[:L[:seed]]]]` (see
+    /// [`SwarmSpec::parse_short`]), e.g. `swarm:1000:auv:geo`.
+    pub fn load_named(&mut self, name: &str) -> Result<(), String> {
+        if name.starts_with("swarm:") {
+            match SwarmSpec::parse_short(name) {
+                Ok(spec) => self.generate_swarm(spec),
+                Err(e) => {
+                    let msg = format!("{name}: {e}");
+                    self.error = Some(msg.clone());
+                    Err(msg)
+                }
+            }
+        } else {
+            self.load_preset(name)
+        }
+    }
+
+    /// Whether the "Swarm…" form is open.
+    pub fn swarm_form_open(&self) -> bool {
+        self.swarm_form
+    }
+
     /// Restart at t = 0 with the current (edited) gains, topology and dt.
     pub fn reset(&mut self) {
         let s = self.run.sim().scenario().clone();
@@ -372,6 +455,7 @@ impl ContainmentApp {
         self.stepper.reset();
         self.topo = TopologyEditor::new(&self.run);
         self.check_dirty = true;
+        self.plot_cache.clear();
     }
 
     fn set_dt(&mut self, dt: f64) {
@@ -408,6 +492,23 @@ impl ContainmentApp {
             .then(|| check::check(self.run.sim().scenario()));
     }
 
+    /// The per-frame work outside drawing, for a frame that took `real_dt` seconds: the fps
+    /// meter, stepping the run by the fixed-timestep accumulator (recording history as it goes)
+    /// and the checks. [`Self::ui_root`] calls it once per frame; headless tools (the long-run
+    /// memory test) call it directly.
+    pub fn step_frame(&mut self, real_dt: f64) {
+        if real_dt > 0.0 && real_dt.is_finite() {
+            let inst = 1.0 / real_dt;
+            self.fps = if self.fps > 0.0 {
+                0.95 * self.fps + 0.05 * inst
+            } else {
+                inst
+            };
+        }
+        self.advance(real_dt);
+        self.refresh_check();
+    }
+
     /// Advance the simulation for one frame of `real_dt` seconds.
     fn advance(&mut self, real_dt: f64) {
         if !self.playing || self.scrub.is_some() {
@@ -430,14 +531,6 @@ impl ContainmentApp {
     /// 3D view; without one a flat top view drawn by egui stands in for it.
     pub fn ui_root(&mut self, ui: &mut egui::Ui, gpu: bool) {
         let real_dt = f64::from(ui.input(|i| i.unstable_dt));
-        if real_dt > 0.0 && real_dt.is_finite() {
-            let inst = 1.0 / real_dt;
-            self.fps = if self.fps > 0.0 {
-                0.95 * self.fps + 0.05 * inst
-            } else {
-                inst
-            };
-        }
         if self.applied_theme.is_none() {
             theme::install_fonts(ui.ctx());
         }
@@ -446,8 +539,7 @@ impl ContainmentApp {
             self.applied_theme = Some(self.settings.dark);
         }
         self.handle_file_events(ui.ctx());
-        self.advance(real_dt);
-        self.refresh_check();
+        self.step_frame(real_dt);
         if ui.input(|i| i.key_pressed(egui::Key::Space)) && !ui.ctx().egui_wants_keyboard_input() {
             self.set_playing(!self.playing);
         }
@@ -474,6 +566,7 @@ impl ContainmentApp {
                 });
             self.view(ui, gpu);
         });
+        self.swarm_window(ui.ctx());
 
         if self.playing && self.scrub.is_none() {
             ui.ctx().request_repaint();
@@ -489,6 +582,14 @@ impl ContainmentApp {
                         let _ = self.load_preset(p.name);
                         ui.close();
                     }
+                }
+                if ui
+                    .button("Swarm…")
+                    .on_hover_text("Generate N followers behind L leaders on a sparse graph")
+                    .clicked()
+                {
+                    self.swarm_form = true;
+                    ui.close();
                 }
                 ui.separator();
                 if ui
@@ -714,6 +815,8 @@ impl ContainmentApp {
                 }
                 if ui.button("↺ Re-simulate from here").on_hover_text("Drop the later history and continue from this instant with the current gains and topology").clicked() {
                     if self.run.rewind_to(ts) {
+                        // Later instants will be recorded again with other values.
+                        self.plot_cache.clear();
                         self.scrub = None;
                         self.set_playing(true);
                     } else {
@@ -729,7 +832,8 @@ impl ContainmentApp {
 
     fn side_panel(&mut self, ui: &mut egui::Ui) {
         let dark = self.settings.dark;
-        let s = self.run.sim().scenario().clone();
+        // Borrowed, not cloned: a 10,000-follower scenario is megabytes.
+        let s = self.run.sim().scenario();
         ui.horizontal(|ui| {
             ui.heading(&s.name);
             ui.label(
@@ -792,19 +896,18 @@ impl ContainmentApp {
                     }
                 }
                 SideTab::Topology => {
-                    let before = self.run.sim().scenario().edges.clone();
-                    let ev = self.check.as_ref().map(|c| c.lb_eigenvalues.clone());
-                    topology::topology_ui(ui, &mut self.run, &mut self.topo, ev.as_deref(), dark);
-                    if self.run.sim().scenario().edges != before {
+                    let ev = self.check.as_ref().map(|c| c.lb_eigenvalues.as_slice());
+                    if topology::topology_ui(ui, &mut self.run, &mut self.topo, ev, dark) {
                         self.check_dirty = true;
                     }
                 }
-                SideTab::Scenario => self.scenario_tab(ui, &s),
+                SideTab::Scenario => self.scenario_tab(ui),
             });
     }
 
-    fn scenario_tab(&self, ui: &mut egui::Ui, s: &Scenario) {
+    fn scenario_tab(&self, ui: &mut egui::Ui) {
         let dark = self.settings.dark;
+        let s = self.run.sim().scenario();
         ui.label(RichText::new(theme::plain(&s.description)).small());
         let mut kinds: Vec<&str> = self
             .run
@@ -868,6 +971,7 @@ impl ContainmentApp {
         if let Some(tc) = plots::plots_ui(
             ui,
             &self.run,
+            &mut self.plot_cache,
             &mut self.settings.plots,
             &mut self.plot_followers,
             t,
@@ -892,6 +996,18 @@ impl ContainmentApp {
             None => Instant3d::live(self.run.sim()),
         };
         let scene = build::build_scene(&self.run, &at);
+        let nf = self.run.sim().num_followers();
+        let stride = build::trail_stride(nf);
+        if stride > 1 {
+            ui.label(
+                RichText::new(format!(
+                    "{nf} followers: trails and equilibrium rings for every {stride}th follower only ({} of {nf})",
+                    nf.div_ceil(stride)
+                ))
+                .small()
+                .weak(),
+            );
+        }
         if self.scrub.is_some() {
             ui.label(
                 RichText::new(format!(
@@ -905,6 +1021,137 @@ impl ContainmentApp {
             self.settings.view3d.ui(ui, &scene);
         } else {
             flat_view(ui, &scene);
+        }
+    }
+}
+
+impl ContainmentApp {
+    /// Native: write the status JSON to `CONTAINMENT_STATUS_FILE` at most once a second (the
+    /// E2E script reads fps and real-time factor from it).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn write_status_file(&mut self, now_secs: f64) {
+        let Some((path, last)) = self.status_file.as_mut() else {
+            return;
+        };
+        if now_secs - *last < 1.0 {
+            return;
+        }
+        *last = now_secs;
+        let path = path.clone();
+        match serde_json::to_string(&self.status()) {
+            Ok(json) => {
+                let tmp = path.with_extension("tmp");
+                // Write then rename, so a reader never sees half a file.
+                if let Err(e) =
+                    std::fs::write(&tmp, json).and_then(|()| std::fs::rename(&tmp, &path))
+                {
+                    log::warn!("status file {}: {e}", path.display());
+                    self.status_file = None;
+                }
+            }
+            Err(e) => log::warn!("status JSON: {e}"),
+        }
+    }
+
+    fn swarm_window(&mut self, ctx: &egui::Context) {
+        if !self.swarm_form {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("Generate a swarm")
+            .open(&mut open)
+            .resizable(false)
+            .collapsible(false)
+            .show(ctx, |ui| self.swarm_form_ui(ui));
+        if !open {
+            self.swarm_form = false;
+        }
+    }
+
+    /// The "Swarm…" form: N, L, graph and its parameter, model, seed, Generate.
+    fn swarm_form_ui(&mut self, ui: &mut egui::Ui) {
+        let mut spec = self.settings.swarm;
+        // The form offers 10 … 10,000 followers (the generator takes up to 1,000,000).
+        spec.followers = spec.followers.clamp(10, 10_000);
+        spec.leaders = spec.leaders.clamp(1, 16);
+        ui.add(
+            egui::Slider::new(&mut spec.followers, 10..=10_000)
+                .logarithmic(true)
+                .text("followers N"),
+        );
+        ui.add(egui::Slider::new(&mut spec.leaders, 1..=16).text("leaders L"))
+            .on_hover_text(
+                "4: the paper's inclined rectangle; otherwise a circle through its corners",
+            );
+        ui.horizontal(|ui| {
+            ui.label("graph");
+            let ring = matches!(spec.graph, SwarmGraph::RingLattice { .. });
+            if ui.selectable_label(ring, "ring lattice + chords").clicked() && !ring {
+                spec.graph = SwarmGraph::RingLattice { k: 2 };
+            }
+            if ui.selectable_label(!ring, "random geometric").clicked() && ring {
+                spec.graph = SwarmGraph::RandomGeometric { radius: 1.5 };
+            }
+        });
+        match &mut spec.graph {
+            SwarmGraph::RingLattice { k } => {
+                ui.add(egui::Slider::new(k, 1..=10).text("k (neighbours each side)"));
+            }
+            SwarmGraph::RandomGeometric { radius } => {
+                ui.add(
+                    egui::Slider::new(
+                        radius,
+                        *presets::swarm::RADIUS_RANGE.start()..=*presets::swarm::RADIUS_RANGE.end(),
+                    )
+                    .text("radius [mean spacings]"),
+                );
+            }
+        }
+        if let Some(r) = spec.geometric_radius() {
+            let unit = if spec.model == SwarmModel::TwoLinkArm {
+                "rad"
+            } else {
+                "m"
+            };
+            ui.label(
+                RichText::new(format!("= {r:.3} {unit} for {} followers", spec.followers))
+                    .small()
+                    .weak(),
+            );
+        }
+        ui.horizontal(|ui| {
+            ui.label("model");
+            egui::ComboBox::from_id_salt("swarm_model")
+                .selected_text(spec.model.label())
+                .show_ui(ui, |ui| {
+                    for mdl in SwarmModel::ALL {
+                        ui.selectable_value(&mut spec.model, mdl, mdl.label());
+                    }
+                })
+                .response
+                .accessible_name("swarm model");
+        });
+        ui.horizontal(|ui| {
+            ui.label("seed");
+            ui.add(egui::DragValue::new(&mut spec.seed))
+                .accessible_name("swarm seed");
+        });
+        self.settings.swarm = spec;
+        if spec.followers > EIGEN_UI_LIMIT {
+            ui.label(
+                RichText::new(format!(
+                    "Above {EIGEN_UI_LIMIT} followers the checks skip L_B's eigenvalues, the graph is summarised above {} and plots show swarm percentiles.",
+                    topology::MAX_DRAWN_GRAPH
+                ))
+                .small()
+                .weak(),
+            );
+        }
+        if ui.button("Generate").clicked() {
+            let _ = self.generate_swarm(spec);
+        }
+        if let Some(e) = &self.swarm_error {
+            ui.colored_label(theme::error_text(self.settings.dark), theme::plain(e));
         }
     }
 }
@@ -958,10 +1205,27 @@ fn flat_view(ui: &mut egui::Ui, scene: &scene::Scene3d) {
             theme::LEADER,
         );
     }
-    for (i, f) in scene.followers.iter().enumerate() {
-        let col = theme::follower(i);
-        painter.circle_stroke(to(&f.equilibrium), 6.0, egui::Stroke::new(1.0, col));
-        painter.circle_filled(to(&f.position), 4.0, col);
+    if scene.followers.len() <= FLAT_SHAPES_LIMIT {
+        for (i, f) in scene.followers.iter().enumerate() {
+            let col = theme::follower(i);
+            if f.ring {
+                painter.circle_stroke(to(&f.equilibrium), 6.0, egui::Stroke::new(1.0, col));
+            }
+            painter.circle_filled(to(&f.position), 4.0, col);
+        }
+    } else {
+        // One mesh of small squares: one shape however large the swarm.
+        let mut mesh = egui::Mesh::default();
+        for (i, f) in scene.followers.iter().enumerate() {
+            let p = to(&f.position);
+            if p.x.is_finite() && p.y.is_finite() {
+                mesh.add_colored_rect(
+                    egui::Rect::from_center_size(p, egui::vec2(3.0, 3.0)),
+                    theme::follower(i),
+                );
+            }
+        }
+        painter.add(egui::Shape::mesh(mesh));
     }
 }
 
@@ -969,6 +1233,8 @@ impl eframe::App for ContainmentApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let gpu = frame.wgpu_render_state().is_some();
         self.ui_root(ui, gpu);
+        #[cfg(not(target_arch = "wasm32"))]
+        self.write_status_file(ui.input(|i| i.time));
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -1,6 +1,9 @@
 //! Time-series plots linked to simulation time: e1 per coordinate (the paper's Fig. 4), ‖E1‖ on
 //! a log scale, hull distance per follower, and ‖force‖ / ‖moment‖ (Fig. 5). Each line is thinned
-//! to a fixed number of points and at most [`MAX_PLOTTED`] followers are drawn.
+//! to a fixed number of points and at most [`MAX_PLOTTED`] followers are drawn. Above
+//! [`SUMMARY_ABOVE`] followers the hull-distance and effort plots show the swarm's median, 90th
+//! percentile and maximum instead of per-follower lines (memoised per sample in [`PlotCache`]),
+//! so the number of lines never grows with the swarm.
 
 use super::theme;
 use crate::sim::Run;
@@ -14,6 +17,90 @@ pub const MAX_PLOTTED: usize = 20;
 const MAX_POINTS: usize = 800;
 /// Points per line in the e1 grid (m plots at once).
 const MAX_POINTS_GRID: usize = 400;
+/// Above this many followers the hull and effort plots show percentiles over all followers.
+pub const SUMMARY_ABOVE: usize = 50;
+/// Rows of the follower picker shown at once (a virtual list: only visible rows are built).
+const PICKER_ROWS: f32 = 14.0;
+
+/// Median, 90th percentile and maximum of one per-follower quantity at one instant.
+type Quantiles = [f64; 3];
+
+/// The swarm-wide quantiles of one sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SampleSummary {
+    hull_position: Quantiles,
+    hull_configuration: Quantiles,
+    force: Quantiles,
+    moment: Quantiles,
+}
+
+/// Median, 90th percentile and maximum of the finite values (NaN if none).
+fn quantiles(values: &[f64], scratch: &mut Vec<f64>) -> Quantiles {
+    scratch.clear();
+    scratch.extend(values.iter().copied().filter(|v| v.is_finite()));
+    let n = scratch.len();
+    if n == 0 {
+        return [f64::NAN; 3];
+    }
+    let mut at = |q: f64| {
+        let k = ((q * (n - 1) as f64).round() as usize).min(n - 1);
+        let (_, v, _) = scratch.select_nth_unstable_by(k, f64::total_cmp);
+        *v
+    };
+    let p50 = at(0.5);
+    let p90 = at(0.9);
+    let max = at(1.0);
+    [p50, p90, max]
+}
+
+/// Swarm-wide quantiles per recorded sample, computed once per sample (recorded samples never
+/// change; the app clears the cache when the run is replaced or rewound).
+#[derive(Clone, Debug, Default)]
+pub struct PlotCache {
+    by_time: std::collections::HashMap<u64, SampleSummary>,
+    scratch: Vec<f64>,
+    /// Text filter of the follower picker.
+    filter: String,
+}
+
+impl PlotCache {
+    /// Forget everything (a new run, or a rewind that re-records the same instants).
+    pub fn clear(&mut self) {
+        self.by_time.clear();
+    }
+
+    /// Number of memoised samples.
+    pub fn len(&self) -> usize {
+        self.by_time.len()
+    }
+
+    /// Whether nothing is memoised.
+    pub fn is_empty(&self) -> bool {
+        self.by_time.is_empty()
+    }
+
+    fn summary(&mut self, s: &Sample) -> SampleSummary {
+        let scratch = &mut self.scratch;
+        *self
+            .by_time
+            .entry(s.t_secs.to_bits())
+            .or_insert_with(|| SampleSummary {
+                hull_position: quantiles(&s.hull_distance_position, scratch),
+                hull_configuration: quantiles(&s.hull_distance_configuration, scratch),
+                force: quantiles(&s.force_norm, scratch),
+                moment: quantiles(&s.moment_norm, scratch),
+            })
+    }
+
+    /// Keep only the instants in `keep` once the memo grows well past one window's worth.
+    fn prune(&mut self, keep: &[&Sample]) {
+        if self.by_time.len() > 4 * MAX_POINTS {
+            let keys: std::collections::HashSet<u64> =
+                keep.iter().map(|s| s.t_secs.to_bits()).collect();
+            self.by_time.retain(|k, _| keys.contains(k));
+        }
+    }
+}
 
 /// Which part of history the plots show.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -135,11 +222,84 @@ fn log_axis(mark: GridMark, range: &std::ops::RangeInclusive<f64>) -> String {
     }
 }
 
+/// Check boxes for the followers to plot, behind a name filter, as a virtual list: a frame
+/// builds only the rows in view, whatever the swarm's size.
+fn follower_picker(
+    ui: &mut egui::Ui,
+    names: &[&str],
+    followers: &mut Vec<usize>,
+    filter: &mut String,
+) {
+    let nf = names.len();
+    ui.horizontal(|ui| {
+        if ui
+            .button(format!("first {}", nf.min(MAX_PLOTTED)))
+            .clicked()
+        {
+            *followers = (0..nf.min(MAX_PLOTTED)).collect();
+        }
+        if ui.button("none").clicked() {
+            followers.clear();
+        }
+    });
+    ui.add(
+        egui::TextEdit::singleline(filter)
+            .hint_text("filter, e.g. F12")
+            .desired_width(160.0),
+    )
+    .accessible_name("filter followers");
+    ui.label(
+        egui::RichText::new(format!("at most {MAX_PLOTTED} at once"))
+            .small()
+            .weak(),
+    );
+    let needle = filter.trim().to_lowercase();
+    let shown: Vec<usize> = if needle.is_empty() {
+        (0..nf).collect()
+    } else {
+        (0..nf)
+            .filter(|&i| {
+                names
+                    .get(i)
+                    .is_some_and(|n| n.to_lowercase().contains(&needle))
+            })
+            .collect()
+    };
+    if shown.is_empty() {
+        ui.label("no follower matches");
+        return;
+    }
+    let row_h = ui.spacing().interact_size.y;
+    egui::ScrollArea::vertical()
+        .max_height(row_h * PICKER_ROWS)
+        .show_rows(ui, row_h, shown.len(), |ui, rows| {
+            for &i in shown.get(rows).unwrap_or(&[]) {
+                let mut on = followers.contains(&i);
+                let enabled = on || followers.len() < MAX_PLOTTED;
+                let name = names.get(i).copied().unwrap_or("?");
+                let text = egui::RichText::new(name).color(theme::follower(i));
+                if ui
+                    .add_enabled(enabled, egui::Checkbox::new(&mut on, text))
+                    .changed()
+                {
+                    if on {
+                        followers.push(i);
+                        followers.sort_unstable();
+                    } else {
+                        followers.retain(|&j| j != i);
+                    }
+                }
+            }
+        });
+}
+
 /// The plot panel. `followers` are the indices drawn; `t_marker` is the scrubbed (or current) time.
 /// Returns a time the user clicked in a plot (to scrub there).
+#[allow(clippy::too_many_arguments)]
 pub fn plots_ui(
     ui: &mut egui::Ui,
     run: &Run,
+    cache: &mut PlotCache,
     settings: &mut PlotSettings,
     followers: &mut Vec<usize>,
     t_marker: f64,
@@ -147,12 +307,13 @@ pub fn plots_ui(
 ) -> Option<f64> {
     let sim = run.sim();
     let (m, nf) = (sim.dim(), sim.num_followers());
-    let names: Vec<String> = sim
+    let names: Vec<&str> = sim
         .scenario()
         .followers
         .iter()
-        .map(|f| f.name.clone())
+        .map(|f| f.name.as_str())
         .collect();
+    let summary = nf > SUMMARY_ABOVE;
     followers.retain(|&i| i < nf);
 
     ui.horizontal(|ui| {
@@ -166,42 +327,7 @@ pub fn plots_ui(
         }
         ui.separator();
         ui.menu_button(format!("Followers ({} of {nf})", followers.len()), |ui| {
-            ui.horizontal(|ui| {
-                if ui
-                    .button(format!("first {}", nf.min(MAX_PLOTTED)))
-                    .clicked()
-                {
-                    *followers = (0..nf.min(MAX_PLOTTED)).collect();
-                }
-                if ui.button("none").clicked() {
-                    followers.clear();
-                }
-            });
-            ui.label(
-                egui::RichText::new(format!("at most {MAX_PLOTTED} at once"))
-                    .small()
-                    .weak(),
-            );
-            egui::ScrollArea::vertical()
-                .max_height(300.0)
-                .show(ui, |ui| {
-                    for (i, n) in names.iter().enumerate().take(2000) {
-                        let mut on = followers.contains(&i);
-                        let enabled = on || followers.len() < MAX_PLOTTED;
-                        let text = egui::RichText::new(n.as_str()).color(theme::follower(i));
-                        if ui
-                            .add_enabled(enabled, egui::Checkbox::new(&mut on, text))
-                            .changed()
-                        {
-                            if on {
-                                followers.push(i);
-                                followers.sort_unstable();
-                            } else {
-                                followers.retain(|&j| j != i);
-                            }
-                        }
-                    }
-                });
+            follower_picker(ui, &names, followers, &mut cache.filter);
         });
         if matches!(settings.tab, PlotTab::Overview) {
             ui.separator();
@@ -240,7 +366,7 @@ pub fn plots_ui(
     ui.horizontal_wrapped(|ui| {
         ui.label(egui::RichText::new("followers:").small().weak());
         for &i in followers.iter() {
-            let name = names.get(i).map_or("?", |n| n.as_str());
+            let name = names.get(i).copied().unwrap_or("?");
             ui.label(
                 egui::RichText::new(format!("● {name}"))
                     .small()
@@ -249,6 +375,15 @@ pub fn plots_ui(
         }
         if followers.is_empty() {
             ui.label(egui::RichText::new("none selected").small().weak());
+        }
+        if summary && !matches!(settings.tab, PlotTab::E1) {
+            ui.label(
+                egui::RichText::new(format!(
+                    "· hull distance and effort over all {nf} followers: median, 90th percentile (orange), max (red)"
+                ))
+                .small()
+                .weak(),
+            );
         }
         ui.label(
             egui::RichText::new(
@@ -270,6 +405,30 @@ pub fn plots_ui(
         followers
             .iter()
             .map(|&i| (theme::follower(i), series(max, f, i)))
+            .collect()
+    };
+    // Swarm-wide median, 90th percentile and maximum (large swarms): three lines, whatever N.
+    let quantile_colours = [
+        ui.visuals().text_color(),
+        egui::Color32::from_rgb(230, 160, 40),
+        theme::BAD,
+    ];
+    let mut quantile_curves = |pick: &dyn Fn(&SampleSummary) -> Quantiles| -> Vec<Curve> {
+        let win = window(samples, t_lo, t_hi, MAX_POINTS);
+        let mut lines: [Vec<[f64; 2]>; 3] = Default::default();
+        for s in &win {
+            let q = pick(&cache.summary(s));
+            for (line, v) in lines.iter_mut().zip(q) {
+                if v.is_finite() {
+                    line.push([s.t_secs, v]);
+                }
+            }
+        }
+        cache.prune(&win);
+        quantile_colours
+            .iter()
+            .zip(lines)
+            .map(|(&c, pts)| (c, PlotPoints::from(pts)))
             .collect()
     };
     let mut plot_box =
@@ -343,14 +502,23 @@ pub fn plots_ui(
                 .map(|s| [s.t_secs, log10_clamped(s.e1_norm)])
                 .collect();
             let hull_kind = settings.hull;
-            let hull = per_follower(MAX_POINTS, &|s: &Sample, i| match hull_kind {
-                HullKind::Position => s.hull_distance_position.get(i).copied().unwrap_or(f64::NAN),
-                HullKind::Configuration => s
-                    .hull_distance_configuration
-                    .get(i)
-                    .copied()
-                    .unwrap_or(f64::NAN),
-            });
+            let hull = if summary {
+                quantile_curves(&|q: &SampleSummary| match hull_kind {
+                    HullKind::Position => q.hull_position,
+                    HullKind::Configuration => q.hull_configuration,
+                })
+            } else {
+                per_follower(MAX_POINTS, &|s: &Sample, i| match hull_kind {
+                    HullKind::Position => {
+                        s.hull_distance_position.get(i).copied().unwrap_or(f64::NAN)
+                    }
+                    HullKind::Configuration => s
+                        .hull_distance_configuration
+                        .get(i)
+                        .copied()
+                        .unwrap_or(f64::NAN),
+                })
+            };
             let hull_spec = PlotSpec {
                 id: "hull",
                 title: match hull_kind {
@@ -374,9 +542,20 @@ pub fn plots_ui(
                 plot_box(ui, hull_spec, size, hull);
             });
             ui.horizontal(|ui| {
-                plot_box(ui, force_spec, size, per_follower(MAX_POINTS, &force));
+                let (f, mo) = if summary {
+                    (
+                        quantile_curves(&|q: &SampleSummary| q.force),
+                        quantile_curves(&|q: &SampleSummary| q.moment),
+                    )
+                } else {
+                    (
+                        per_follower(MAX_POINTS, &force),
+                        per_follower(MAX_POINTS, &moment),
+                    )
+                };
+                plot_box(ui, force_spec, size, f);
                 if m > 3 {
-                    plot_box(ui, moment_spec, size, per_follower(MAX_POINTS, &moment));
+                    plot_box(ui, moment_spec, size, mo);
                 } else {
                     ui.label(egui::RichText::new("no moments: m ≤ 3").weak());
                 }
@@ -412,9 +591,20 @@ pub fn plots_ui(
         PlotTab::Effort => {
             let size = if m > 3 { cell(2, 1) } else { cell(1, 1) };
             ui.horizontal(|ui| {
-                plot_box(ui, force_spec, size, per_follower(MAX_POINTS, &force));
+                let (f, mo) = if summary {
+                    (
+                        quantile_curves(&|q: &SampleSummary| q.force),
+                        quantile_curves(&|q: &SampleSummary| q.moment),
+                    )
+                } else {
+                    (
+                        per_follower(MAX_POINTS, &force),
+                        per_follower(MAX_POINTS, &moment),
+                    )
+                };
+                plot_box(ui, force_spec, size, f);
                 if m > 3 {
-                    plot_box(ui, moment_spec, size, per_follower(MAX_POINTS, &moment));
+                    plot_box(ui, moment_spec, size, mo);
                 }
             });
         }
@@ -440,5 +630,19 @@ mod tests {
         assert!(w.len() <= 51);
         assert_eq!(w.last().map(|s| s.t_secs), samples.last().map(|s| s.t_secs));
         assert!(window(samples, 50.0, 60.0, 50).is_empty());
+    }
+
+    #[test]
+    fn quantiles_are_median_p90_and_max_of_the_finite_values() {
+        // 0..=100 shuffled with a NaN: median 50, 90th percentile 90, max 100; nothing finite: NaN.
+        let mut v: Vec<f64> = (0..=100).map(|k| ((k * 37) % 101) as f64).collect();
+        v.push(f64::NAN);
+        let mut scratch = Vec::new();
+        assert_eq!(quantiles(&v, &mut scratch), [50.0, 90.0, 100.0]);
+        assert!(
+            quantiles(&[f64::NAN], &mut scratch)
+                .iter()
+                .all(|q| q.is_nan())
+        );
     }
 }

@@ -29,8 +29,10 @@ pub struct FollowerDraw {
     pub color: Rgba,
     /// Trail of recent positions, oldest first (already downsampled).
     pub trail: Vec<[f32; 3]>,
-    /// Lemma 1 equilibrium point q_d (position part), drawn as a ring.
+    /// Lemma 1 equilibrium point q_d (position part), drawn as a ring when `ring` is set.
     pub equilibrium: [f32; 3],
+    /// Draw the equilibrium ring (large swarms draw rings, like trails, for a subset only).
+    pub ring: bool,
 }
 
 /// A polyline in the world (used for the two-link arms and anything else line-like).

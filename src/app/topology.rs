@@ -14,6 +14,8 @@ use egui::{Color32, Pos2, Rect, RichText, Sense, Stroke, Vec2};
 const MAX_NODE_WIDGETS: usize = 200;
 /// Above this many followers node names are not drawn.
 const MAX_LABELLED: usize = 40;
+/// Above this many followers the graph is summarised instead of drawn.
+pub const MAX_DRAWN_GRAPH: usize = 1000;
 /// Edge rows listed in the weight editor.
 const MAX_EDGE_ROWS: usize = 300;
 
@@ -208,18 +210,21 @@ fn layout(rect: Rect, nl: usize, nf: usize) -> (Vec<Pos2>, Vec<Pos2>) {
     (leaders, followers)
 }
 
-/// Draw the editor. `lb_eigenvalues` and `weights_w` describe the running topology.
+/// Draw the editor. `lb_eigenvalues` describe the running topology. Returns whether an edit
+/// was applied to the running simulation this frame.
 pub fn topology_ui(
     ui: &mut egui::Ui,
     run: &mut Run,
     ed: &mut TopologyEditor,
     lb_eigenvalues: Option<&[f64]>,
     dark: bool,
-) {
-    let scenario = run.sim().scenario().clone();
-    let (nl, nf) = (scenario.leaders.len(), scenario.followers.len());
+) -> bool {
+    let (nl, nf) = (run.sim().num_leaders(), run.sim().num_followers());
+    let mut changed = false;
 
-    if let Some(a) = scenario
+    if let Some(a) = run
+        .sim()
+        .scenario()
         .assumed
         .iter()
         .find(|a| a.to_lowercase().contains("topology"))
@@ -232,14 +237,217 @@ pub fn topology_ui(
         ui.colored_label(theme::verdict(None, dark), format!("● {tag}"))
             .on_hover_text(theme::plain(a));
     }
-    ui.label(
-        RichText::new(
-            "Click two nodes to add or remove an edge (a leader and a follower: a leader link).",
-        )
-        .small()
-        .weak(),
-    );
+    if nf <= MAX_DRAWN_GRAPH {
+        ui.label(
+            RichText::new(
+                "Click two nodes to add or remove an edge (a leader and a follower: a leader link).",
+            )
+            .small()
+            .weak(),
+        );
+        changed |= graph_view(ui, run, ed, nl, nf);
+    } else {
+        let t = run.sim().topology();
+        let leader_links = t.b().iter().filter(|&&b| b > 0.0).count();
+        ui.label(format!(
+            "{nf} followers, {nl} leaders, {} edges; {leader_links} followers hear a leader; mean follower degree {:.1}",
+            ed.pending.len(),
+            2.0 * (ed.pending.len().saturating_sub(leader_links)) as f64 / nf.max(1) as f64
+        ));
+        ui.label(
+            RichText::new(format!(
+                "The graph is drawn up to {MAX_DRAWN_GRAPH} followers; edit edges in the list below or in a scenario file."
+            ))
+            .small()
+            .weak(),
+        );
+    }
 
+    // Status of the last edit.
+    let err = theme::error_text(dark);
+    match &ed.status {
+        EditStatus::Unchanged => {}
+        EditStatus::Applied(warnings) => {
+            ui.colored_label(
+                theme::verdict(Some(true), dark),
+                "● Edit applied: Assumption 5 holds",
+            );
+            for w in warnings {
+                ui.colored_label(
+                    theme::verdict(None, dark),
+                    format!("Warning: {}", theme::plain(&w.message)),
+                )
+                .on_hover_text(format!("fix: {}", theme::plain(&w.fix)));
+            }
+        }
+        EditStatus::Refused(report) => {
+            ui.colored_label(
+                err,
+                "● Not applied: the simulation keeps its last valid topology",
+            );
+            for e in &report.errors {
+                ui.colored_label(err, theme::plain(&format!("{}: {}", e.field, e.message)));
+                ui.label(RichText::new(theme::plain(&format!("fix: {}", e.fix))).small());
+            }
+        }
+        EditStatus::Rejected(text) => {
+            ui.colored_label(err, format!("● {text}"));
+        }
+    }
+    let leader_names: std::collections::HashSet<String> = run
+        .sim()
+        .scenario()
+        .leaders
+        .iter()
+        .map(|l| l.name.clone())
+        .collect();
+    if !ed.is_applied(run) && ui.button("Revert to the running topology").clicked() {
+        ed.revert(run);
+    }
+
+    // Weights.
+    ui.horizontal(|ui| {
+        ui.label("New edge weight");
+        ui.add(
+            egui::DragValue::new(&mut ed.new_weight)
+                .speed(0.01)
+                .range(1e-9..=1e9),
+        )
+        .accessible_name("weight of new edges");
+    });
+    egui::CollapsingHeader::new(format!("Edges and weights ({})", ed.pending.len()))
+        .id_salt("edge_list")
+        .default_open(nf <= 12)
+        .show(ui, |ui| {
+            let mut action: Option<(usize, Option<f64>)> = None;
+            egui::ScrollArea::vertical()
+                .max_height(180.0)
+                .id_salt("edge_scroll")
+                .show(ui, |ui| {
+                    egui::Grid::new("edge_grid")
+                        .striped(true)
+                        .num_columns(3)
+                        .show(ui, |ui| {
+                            for (k, e) in ed.pending.iter().enumerate().take(MAX_EDGE_ROWS) {
+                                let arrow = if leader_names.contains(&e.from) {
+                                    "→"
+                                } else {
+                                    "–"
+                                };
+                                ui.label(format!("{} {arrow} {}", e.from, e.to));
+                                let mut w = e.weight;
+                                if ui
+                                    .add(egui::DragValue::new(&mut w).speed(0.01).range(1e-9..=1e9))
+                                    .accessible_name(format!("weight {} {arrow} {}", e.from, e.to))
+                                    .changed()
+                                {
+                                    action = Some((k, Some(w)));
+                                }
+                                if ui
+                                    .small_button("×")
+                                    .accessible_name(format!("remove {} {arrow} {}", e.from, e.to))
+                                    .on_hover_text("remove this edge")
+                                    .clicked()
+                                {
+                                    action = Some((k, None));
+                                }
+                                ui.end_row();
+                            }
+                        });
+                    if ed.pending.len() > MAX_EDGE_ROWS {
+                        ui.label(format!("… and {} more", ed.pending.len() - MAX_EDGE_ROWS));
+                    }
+                });
+            match action {
+                Some((k, Some(w))) => {
+                    changed |= ed.set_weight(run, k, w);
+                }
+                Some((k, None)) => {
+                    changed |= ed.remove(run, k);
+                }
+                None => {}
+            }
+        });
+
+    // The running topology's spectrum and Lemma 1 weights.
+    egui::CollapsingHeader::new("L_B eigenvalues and W (running topology)")
+        .id_salt("lb_w")
+        .default_open(nf <= 12)
+        .show(ui, |ui| {
+            match lb_eigenvalues {
+                Some(ev) if !ev.is_empty() => {
+                    let shown: Vec<String> =
+                        ev.iter().take(24).map(|v| format!("{v:.4}")).collect();
+                    let more = if ev.len() > 24 {
+                        format!(" … ({} in all)", ev.len())
+                    } else {
+                        String::new()
+                    };
+                    let pd = ev.iter().all(|v| *v > 0.0);
+                    ui.label(format!("λ(L_B) = {}{more}", shown.join(", ")));
+                    ui.colored_label(
+                        theme::verdict(Some(pd), dark),
+                        if pd {
+                            "L_B positive definite"
+                        } else {
+                            "L_B not positive definite"
+                        },
+                    );
+                }
+                _ => {
+                    ui.label(
+                        RichText::new(
+                            "L_B eigenvalues skipped for large networks (more than 500 followers)",
+                        )
+                        .weak(),
+                    );
+                }
+            }
+            let scenario = run.sim().scenario();
+            let w = run.sim().equilibrium_weights();
+            ui.label(
+                "W = −L_B⁻¹ L_L (row i: follower i's weights on the leaders; q_d,i = Σ_l W_il q_l)",
+            );
+            egui::ScrollArea::horizontal()
+                .id_salt("w_scroll")
+                .show(ui, |ui| {
+                    egui::Grid::new("w_grid").striped(true).show(ui, |ui| {
+                        ui.label("");
+                        for l in scenario.leaders.iter().take(12) {
+                            ui.label(RichText::new(&l.name).strong());
+                        }
+                        ui.end_row();
+                        for (i, f) in scenario
+                            .followers
+                            .iter()
+                            .enumerate()
+                            .take(w.nrows().min(20))
+                        {
+                            ui.colored_label(theme::follower(i), &f.name);
+                            for l in 0..w.ncols().min(12) {
+                                ui.label(format!("{:.3}", w[(i, l)]));
+                            }
+                            ui.end_row();
+                        }
+                    });
+                });
+            if w.nrows() > 20 {
+                ui.label(format!("… {} more rows", w.nrows() - 20));
+            }
+        });
+    changed
+}
+
+/// The clickable graph drawing (small and medium networks). Returns whether an edit was applied.
+fn graph_view(
+    ui: &mut egui::Ui,
+    run: &mut Run,
+    ed: &mut TopologyEditor,
+    nl: usize,
+    nf: usize,
+) -> bool {
+    let mut changed = false;
+    let scenario = run.sim().scenario().clone();
     // The graph.
     let w = ui.available_width().max(120.0);
     let h = (w * 0.85).clamp(160.0, 320.0);
@@ -400,7 +608,7 @@ pub fn topology_ui(
             None => ed.selected = Some(n),
             Some(s) if s == n => ed.selected = None,
             Some(s) => {
-                ed.toggle(run, s, n);
+                changed = ed.toggle(run, s, n);
                 ed.selected = None;
             }
         }
@@ -416,170 +624,7 @@ pub fn topology_ui(
         );
     }
 
-    // Status of the last edit.
-    let err = theme::error_text(dark);
-    match &ed.status {
-        EditStatus::Unchanged => {}
-        EditStatus::Applied(warnings) => {
-            ui.colored_label(
-                theme::verdict(Some(true), dark),
-                "● Edit applied: Assumption 5 holds",
-            );
-            for w in warnings {
-                ui.colored_label(
-                    theme::verdict(None, dark),
-                    format!("Warning: {}", theme::plain(&w.message)),
-                )
-                .on_hover_text(format!("fix: {}", theme::plain(&w.fix)));
-            }
-        }
-        EditStatus::Refused(report) => {
-            ui.colored_label(
-                err,
-                "● Not applied: the simulation keeps its last valid topology",
-            );
-            for e in &report.errors {
-                ui.colored_label(err, theme::plain(&format!("{}: {}", e.field, e.message)));
-                ui.label(RichText::new(theme::plain(&format!("fix: {}", e.fix))).small());
-            }
-        }
-        EditStatus::Rejected(text) => {
-            ui.colored_label(err, format!("● {text}"));
-        }
-    }
-    if !ed.is_applied(run) && ui.button("Revert to the running topology").clicked() {
-        ed.revert(run);
-    }
-
-    // Weights.
-    ui.horizontal(|ui| {
-        ui.label("New edge weight");
-        ui.add(
-            egui::DragValue::new(&mut ed.new_weight)
-                .speed(0.01)
-                .range(1e-9..=1e9),
-        )
-        .accessible_name("weight of new edges");
-    });
-    egui::CollapsingHeader::new(format!("Edges and weights ({})", ed.pending.len()))
-        .id_salt("edge_list")
-        .default_open(nf <= 12)
-        .show(ui, |ui| {
-            let mut action: Option<(usize, Option<f64>)> = None;
-            egui::ScrollArea::vertical()
-                .max_height(180.0)
-                .id_salt("edge_scroll")
-                .show(ui, |ui| {
-                    egui::Grid::new("edge_grid")
-                        .striped(true)
-                        .num_columns(3)
-                        .show(ui, |ui| {
-                            for (k, e) in ed.pending.iter().enumerate().take(MAX_EDGE_ROWS) {
-                                let arrow = if names.get(&e.from).is_some_and(|n| n.0) {
-                                    "→"
-                                } else {
-                                    "–"
-                                };
-                                ui.label(format!("{} {arrow} {}", e.from, e.to));
-                                let mut w = e.weight;
-                                if ui
-                                    .add(egui::DragValue::new(&mut w).speed(0.01).range(1e-9..=1e9))
-                                    .accessible_name(format!("weight {} {arrow} {}", e.from, e.to))
-                                    .changed()
-                                {
-                                    action = Some((k, Some(w)));
-                                }
-                                if ui
-                                    .small_button("×")
-                                    .accessible_name(format!("remove {} {arrow} {}", e.from, e.to))
-                                    .on_hover_text("remove this edge")
-                                    .clicked()
-                                {
-                                    action = Some((k, None));
-                                }
-                                ui.end_row();
-                            }
-                        });
-                    if ed.pending.len() > MAX_EDGE_ROWS {
-                        ui.label(format!("… and {} more", ed.pending.len() - MAX_EDGE_ROWS));
-                    }
-                });
-            match action {
-                Some((k, Some(w))) => {
-                    ed.set_weight(run, k, w);
-                }
-                Some((k, None)) => {
-                    ed.remove(run, k);
-                }
-                None => {}
-            }
-        });
-
-    // The running topology's spectrum and Lemma 1 weights.
-    egui::CollapsingHeader::new("L_B eigenvalues and W (running topology)")
-        .id_salt("lb_w")
-        .default_open(nf <= 12)
-        .show(ui, |ui| {
-            match lb_eigenvalues {
-                Some(ev) if !ev.is_empty() => {
-                    let shown: Vec<String> =
-                        ev.iter().take(24).map(|v| format!("{v:.4}")).collect();
-                    let more = if ev.len() > 24 {
-                        format!(" … ({} in all)", ev.len())
-                    } else {
-                        String::new()
-                    };
-                    let pd = ev.iter().all(|v| *v > 0.0);
-                    ui.label(format!("λ(L_B) = {}{more}", shown.join(", ")));
-                    ui.colored_label(
-                        theme::verdict(Some(pd), dark),
-                        if pd {
-                            "L_B positive definite"
-                        } else {
-                            "L_B not positive definite"
-                        },
-                    );
-                }
-                _ => {
-                    ui.label(
-                        RichText::new(
-                            "L_B eigenvalues skipped for large networks (more than 500 followers)",
-                        )
-                        .weak(),
-                    );
-                }
-            }
-            let w = run.sim().equilibrium_weights();
-            ui.label(
-                "W = −L_B⁻¹ L_L (row i: follower i's weights on the leaders; q_d,i = Σ_l W_il q_l)",
-            );
-            egui::ScrollArea::horizontal()
-                .id_salt("w_scroll")
-                .show(ui, |ui| {
-                    egui::Grid::new("w_grid").striped(true).show(ui, |ui| {
-                        ui.label("");
-                        for l in scenario.leaders.iter().take(12) {
-                            ui.label(RichText::new(&l.name).strong());
-                        }
-                        ui.end_row();
-                        for (i, f) in scenario
-                            .followers
-                            .iter()
-                            .enumerate()
-                            .take(w.nrows().min(20))
-                        {
-                            ui.colored_label(theme::follower(i), &f.name);
-                            for l in 0..w.ncols().min(12) {
-                                ui.label(format!("{:.3}", w[(i, l)]));
-                            }
-                            ui.end_row();
-                        }
-                    });
-                });
-            if w.nrows() > 20 {
-                ui.label(format!("… {} more rows", w.nrows() - 20));
-            }
-        });
+    changed
 }
 
 #[cfg(test)]

@@ -342,7 +342,7 @@ pub fn build(scene: &Scene3d, params: &BuildParams, out: &mut FrameGeometry) {
             BodyShape::Vehicle { length } if length.is_finite() && length > 0.0 => 0.6 * length,
             BodyShape::Vehicle { .. } => 1.8 * r,
         };
-        if Vec3::from(f.equilibrium).is_finite() {
+        if f.ring && Vec3::from(f.equilibrium).is_finite() {
             out.rings.push(RingInstance {
                 centre: f.equilibrium,
                 radius,
@@ -502,6 +502,7 @@ mod tests {
             color: [0.2, 0.4, 0.6, 1.0],
             trail: (0..trail).map(|i| [i as f32, 0.0, 0.0]).collect(),
             equilibrium: [0.0; 3],
+            ring: true,
         }
     }
 

@@ -131,17 +131,19 @@ impl GrowBuffer {
     /// Upload `bytes` (a multiple of 4 long), growing to the next power of two if needed.
     fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) {
         let needed = bytes.len() as u64;
-        if needed > self.buffer.size() {
-            self.buffer = Self::create(
-                device,
-                self.label,
-                needed.next_power_of_two().max(Self::MIN_BYTES),
-            );
+        if let Some(size) = grown_size(self.buffer.size(), needed, Self::MIN_BYTES) {
+            self.buffer = Self::create(device, self.label, size);
         }
         if needed > 0 {
             queue.write_buffer(&self.buffer, 0, bytes);
         }
     }
+}
+
+/// The size a grow-only buffer of `current` bytes must be replaced by to hold `needed` bytes
+/// (the next power of two, at least `min`), or `None` if it is big enough.
+fn grown_size(current: u64, needed: u64, min: u64) -> Option<u64> {
+    (needed > current).then(|| needed.next_power_of_two().max(min))
 }
 
 /// Premultiplied "over", the same blend egui uses (alpha accumulates for transparent windows).
@@ -459,5 +461,23 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
             render_pass.set_vertex_buffer(0, view.faces.buffer.slice(..));
             render_pass.draw(0..g.faces.len() as u32, 0..1);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn instance_buffers_grow_past_their_initial_size() {
+        // 10,000 AUV instances (80 bytes each) outgrow the 16 KiB start: the replacement holds
+        // them all, shrinking never happens, and a buffer that fits is kept.
+        let min = GrowBuffer::MIN_BYTES;
+        let needed = 10_000 * size_of::<MeshInstance>() as u64;
+        let grown = grown_size(min, needed, min).expect("must grow");
+        assert!(grown >= needed && grown < 2 * needed);
+        assert_eq!(grown_size(grown, needed, min), None);
+        assert_eq!(grown_size(grown, 10, min), None);
+        assert_eq!(grown_size(min, min + 1, min), Some(2 * min));
     }
 }

@@ -235,6 +235,88 @@ impl SwarmSpec {
         )
     }
 
+    /// Parse the short form `swarm:N[:model[:graph[:L[:seed]]]]`, e.g. `swarm:1000:auv`,
+    /// `swarm:5000:double:geo1.2:6:3`: model `double|arm|auv` (default double), graph `ring`,
+    /// `ringK`, `geo` or `geoR` (default ring, k = 2; geo radius 1.5), L leaders (default 4),
+    /// seed (default 1). The result is range-checked like [`Self::build`].
+    pub fn parse_short(text: &str) -> Result<Self, SwarmError> {
+        let bad = |field, message: String| SwarmError { field, message };
+        let rest = text.trim().strip_prefix("swarm:").ok_or_else(|| {
+            bad(
+                "name",
+                format!("\"{text}\" does not start with \"swarm:\"; write swarm:N[:model[:graph[:L[:seed]]]]"),
+            )
+        })?;
+        let mut parts = rest.split(':');
+        let mut spec = Self::default();
+        let n = parts.next().unwrap_or("");
+        spec.followers = n.parse().map_err(|_| {
+            bad(
+                "followers",
+                format!("\"{n}\" is not a whole number; write e.g. swarm:1000"),
+            )
+        })?;
+        if let Some(m) = parts.next() {
+            spec.model = SwarmModel::from_slug(m).ok_or_else(|| {
+                bad(
+                    "model",
+                    format!("\"{m}\" is not a model; use double, arm or auv"),
+                )
+            })?;
+        }
+        if let Some(g) = parts.next() {
+            let num = |s: &str| -> Option<String> { (!s.is_empty()).then(|| s.to_owned()) };
+            spec.graph = if let Some(k) = g.strip_prefix("ring") {
+                SwarmGraph::RingLattice {
+                    k: match num(k) {
+                        None => 2,
+                        Some(k) => k.parse().map_err(|_| {
+                            bad(
+                                "graph.k",
+                                format!("\"{k}\" is not a whole number (ring2, ring3, …)"),
+                            )
+                        })?,
+                    },
+                }
+            } else if let Some(r) = g.strip_prefix("geo") {
+                SwarmGraph::RandomGeometric {
+                    radius: match num(r) {
+                        None => 1.5,
+                        Some(r) => r.parse().map_err(|_| {
+                            bad(
+                                "graph.radius",
+                                format!("\"{r}\" is not a number (geo1.5, geo2, …)"),
+                            )
+                        })?,
+                    },
+                }
+            } else {
+                return Err(bad(
+                    "graph",
+                    format!("\"{g}\" is not a graph; use ring, ringK, geo or geoR"),
+                ));
+            };
+        }
+        if let Some(l) = parts.next() {
+            spec.leaders = l
+                .parse()
+                .map_err(|_| bad("leaders", format!("\"{l}\" is not a whole number")))?;
+        }
+        if let Some(s) = parts.next() {
+            spec.seed = s
+                .parse()
+                .map_err(|_| bad("seed", format!("\"{s}\" is not a whole number")))?;
+        }
+        if let Some(extra) = parts.next() {
+            return Err(bad(
+                "name",
+                format!("unexpected \"{extra}\"; write swarm:N[:model[:graph[:L[:seed]]]]"),
+            ));
+        }
+        spec.check()?;
+        Ok(spec)
+    }
+
     /// The geometric graph's connection radius in the geometry coordinates [m or rad], if any.
     pub fn geometric_radius(&self) -> Option<f64> {
         let SwarmGraph::RandomGeometric { radius } = self.graph else {
