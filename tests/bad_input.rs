@@ -330,3 +330,21 @@ fn pitch_reaching_85_degrees_exits_3_and_keeps_the_partial_run() {
     );
     assert!(err.contains("singularity"), "{err}");
 }
+
+/// A closed stdout (`containment check FILE | head -1`) ends the command quietly with its normal
+/// exit code; before, `println!` panicked with "failed printing to stdout: Broken pipe".
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    for args in [&["check", "paper"][..], &["export", "paper"], &["presets"]] {
+        let mut child = bin()
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+    }
+}

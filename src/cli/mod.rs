@@ -118,14 +118,29 @@ fn run_error_fix(e: &crate::sim::SimError) -> &'static str {
     }
 }
 
+/// Write `text` to stdout. A closed pipe (`containment check big.toml | head`) is not an error:
+/// the reader has what it wanted (`println!` would panic there).
+fn emit(text: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError {
+            code: 1,
+            error: anyhow::Error::new(e).context("writing to stdout"),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Run the CLI; `Ok(())` is exit 0.
 pub fn main_with(cmd: Command) -> Result<(), CliError> {
     match cmd {
         Command::Presets => {
-            for p in presets::PRESETS {
-                println!("{:<14} {}", p.name, p.summary);
-            }
-            Ok(())
+            let list: String = presets::PRESETS
+                .iter()
+                .map(|p| format!("{:<14} {}\n", p.name, p.summary))
+                .collect();
+            emit(&list)
         }
         Command::Export { preset, json } => {
             let s = presets::get(&preset).ok_or_else(|| {
@@ -134,19 +149,18 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
                     presets::names().join(", ")
                 ))
             })?;
-            print!("{}", if json { s.to_json() } else { s.to_toml() });
-            Ok(())
+            emit(&if json { s.to_json() } else { s.to_toml() })
         }
         Command::Check { scenario, json } => {
             let s = load_scenario(&scenario).map_err(invalid)?;
             let report = check::check(&s);
             if json {
-                println!(
-                    "{}",
+                emit(&format!(
+                    "{}\n",
                     serde_json::to_string_pretty(&report).map_err(invalid)?
-                );
+                ))?;
             } else {
-                print_check(&report);
+                emit(&check_text(&report))?;
             }
             if report.valid {
                 Ok(())
@@ -181,29 +195,36 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
     }
 }
 
-fn print_check(r: &check::CheckReport) {
-    println!("valid: {}", r.valid);
+/// The text report of `check`.
+fn check_text(r: &check::CheckReport) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let _ = writeln!(out, "valid: {}", r.valid);
     for e in &r.errors {
-        println!("error: {e}");
+        let _ = writeln!(out, "error: {e}");
     }
     for w in &r.warnings {
-        println!("warning: {w}");
+        let _ = writeln!(out, "warning: {w}");
     }
     if !r.valid {
-        return;
+        return out;
     }
     let ev: Vec<String> = r.lb_eigenvalues.iter().map(|v| format!("{v:.4}")).collect();
-    println!("eigenvalues of L_B: [{}]", ev.join(", "));
-    println!("Lemma 1 weights W = -L_B^-1 L_L (rows: followers, columns: leaders):");
+    let _ = writeln!(out, "eigenvalues of L_B: [{}]", ev.join(", "));
+    let _ = writeln!(
+        out,
+        "Lemma 1 weights W = -L_B^-1 L_L (rows: followers, columns: leaders):"
+    );
     for (i, row) in r.equilibrium_weights.iter().enumerate().take(50) {
         let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
         let name = r.gain_conditions.get(i).map_or("", |g| g.follower.as_str());
-        println!("  {name:<6} [{}]", cells.join(", "));
+        let _ = writeln!(out, "  {name:<6} [{}]", cells.join(", "));
     }
-    println!("Theorem 1 gain conditions:");
+    let _ = writeln!(out, "Theorem 1 gain conditions:");
     for g in r.gain_conditions.iter().take(50) {
         let ok = |b: bool| if b { "holds" } else { "FAILS" };
-        println!(
+        let _ = writeln!(
+            out,
             "  {:<6} (17) α1 = {} > 1/2 {}; α2 = {} > 1/2 {}; (18) {}",
             g.follower,
             g.alpha1,
@@ -219,11 +240,12 @@ fn print_check(r: &check::CheckReport) {
             Some(false) => "FAILS",
             None => "unknown",
         };
-        println!("{}: {h} — {}", a.name, a.detail);
+        let _ = writeln!(out, "{}: {h} — {}", a.name, a.detail);
     }
     for a in &r.assumed {
-        println!("assumed: {a}");
+        let _ = writeln!(out, "assumed: {a}");
     }
+    out
 }
 
 fn run(s: &Scenario, out: &Path) -> Result<(), CliError> {
