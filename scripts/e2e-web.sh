@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # Browser end-to-end test: serves dist/ on a free loopback port and runs web/e2e.mjs in Debian's headless Chromium
-# twice, once with the WebGL2 flag set and once with the WebGPU (SwiftShader) flag set. Both must pass.
+# twice, once with the WebGL2 flag set and once with the WebGPU (SwiftShader) flag set, then the monkey test
+# (web/monkey.mjs) with the WebGL2 flag set. All must pass.
 #
 #   scripts/e2e-web.sh            (E2E_OUT=dir for screenshots/JSON, default $CARGO_TARGET_DIR or target/ + /e2e;
-#                                  E2E_MODES="webgl2 webgpu" to pick; WASM_OPT=0 to skip wasm-opt when it builds)
+#                                  E2E_MODES="webgl2 webgpu" to pick; WASM_OPT=0 to skip wasm-opt when it builds;
+#                                  MONKEY_MODES="webgl2" (empty: no monkey), MONKEY_SECS=120, MONKEY_SEED=N to replay;
+#                                  BENCH_FOLLOWERS=1000 (0: no browser bench), BENCH_STEPS=300)
+#
+# Before the browser starts, the native build's run digests (cargo example `digest`, release, no GUI) are written to
+# $E2E_OUT/native-digests.json; the browser run must reproduce every one bit for bit (see web/e2e.mjs).
 #
 # Installs what it lacks (Debian chromium, npm playwright-core from web/package-lock.json) and builds the release
 # bundle when dist/ is missing or older than the sources. Rendering is software (SwiftShader): no GPU needed.
@@ -33,6 +39,16 @@ else
     say "dist/ is up to date with the sources"
 fi
 
+# --- native reference digests: the runs the wasm build must reproduce ------------------------------------------
+# Every preset over its full horizon, and a small AUV swarm over 5 s (the same set as tests/golden.rs).
+DIGEST_SPECS=(paper paper-double arms demo-2d swarm-auv-20@5)
+say "native run digests (cargo example digest, release, no GUI)"
+cargo build --release --no-default-features --example digest
+DIGEST_BIN="$TARGET_DIR/release/examples/digest"
+[ -x "$DIGEST_BIN" ] || die "cargo did not produce $DIGEST_BIN"
+mkdir -p "$OUT"
+"$DIGEST_BIN" "${DIGEST_SPECS[@]}" >"$OUT/native-digests.json" || die "the native digest run failed"
+
 # --- node deps: exactly the lockfile ---------------------------------------------------------------------------
 if [ ! -d web/node_modules/playwright-core ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
     say "npm ci in web/ (playwright-core; no browser download: the test uses /usr/bin/chromium)"
@@ -61,10 +77,26 @@ declare -A RESULT
 failed=0
 for mode in "${MODES[@]}"; do
     say "running $mode"
-    if node web/e2e.mjs --url "$URL" --mode "$mode" --out "$OUT"; then
+    if node web/e2e.mjs --url "$URL" --mode "$mode" --out "$OUT" \
+        --native-digests "$OUT/native-digests.json" --digest-bin "$DIGEST_BIN" \
+        --bench-followers "${BENCH_FOLLOWERS:-1000}" --bench-steps "${BENCH_STEPS:-300}"; then
         RESULT[$mode]=PASS
     else
         RESULT[$mode]=FAIL
+        failed=1
+    fi
+done
+
+read -r -a MONKEY <<<"${MONKEY_MODES-webgl2}"
+declare -A MONKEY_RESULT
+for mode in "${MONKEY[@]}"; do
+    say "monkey test, $mode, ${MONKEY_SECS:-120} s"
+    seed_args=()
+    [ -n "${MONKEY_SEED:-}" ] && seed_args=(--seed "$MONKEY_SEED")
+    if node web/monkey.mjs --url "$URL" --mode "$mode" --out "$OUT" --monkey-secs "${MONKEY_SECS:-120}" "${seed_args[@]}"; then
+        MONKEY_RESULT[$mode]=PASS
+    else
+        MONKEY_RESULT[$mode]=FAIL
         failed=1
     fi
 done
@@ -78,7 +110,19 @@ for mode in "${MODES[@]}"; do
         console.log(`  ${process.argv[2].padEnd(4)} ${r.mode.padEnd(6)} backend=${r.backend ?? "-"} ` +
             `first_frame=${f(r.first_frame_ms, 0)}ms fps=${f(r.fps, 1)} rtf=${f(r.real_time_factor, 2)} ` +
             `screenshot=${r.screenshot}` + (r.ok ? "" : `\n       ${r.error.split("\n")[0]}`));
+        for (const d of r.digests ?? []) console.log(`       digest ${d.spec}: ${d.match ? "match" : "MISMATCH"}`);
+        if (r.live_digest) console.log(`       live app at step ${r.live_digest.step_index}: app ${r.live_digest.app}, ` +
+            `wasm ${r.live_digest.wasm_run}, native ${r.live_digest.native_run ?? "-"}`);
+        if (r.bench) console.log(`       bench ${r.bench.followers} ${r.bench.model}, dt ${r.bench.dt_secs} s: ` +
+            `${(r.bench.follower_steps_per_sec / 1e6).toFixed(3)} M follower-steps/s, rtf ${r.bench.real_time_factor.toFixed(3)}`);
     ' "$OUT/$mode.json" "${RESULT[$mode]}" || echo "  ${RESULT[$mode]} $mode (no result file)"
+done
+for mode in "${MONKEY[@]}"; do
+    node -e '
+        const r = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+        console.log(`  ${process.argv[2].padEnd(4)} monkey ${r.mode.padEnd(6)} seed=${r.seed} actions=${r.actions ?? "-"} ` +
+            `secs=${r.wall_secs ?? "-"}` + (r.ok ? "" : `\n       ${r.error.split("\n")[0]}`));
+    ' "$OUT/monkey-$mode.json" "${MONKEY_RESULT[$mode]}" || echo "  ${MONKEY_RESULT[$mode]} monkey $mode (no result file)"
 done
 if [ "$failed" -ne 0 ]; then
     die "at least one browser run failed (details in $OUT/*.json)"
