@@ -1,6 +1,7 @@
 //! Fuzzing support that runs on stable: [`exercise`] pushes arbitrary bytes through everything a
 //! scenario file reaches (parse → validate/compile → a bounded [`Run`] → check report → CSV →
-//! summary) and panics if a non-finite number gets through unflagged; [`mutate`] makes new inputs
+//! summary, plus export round trips and rewinding) and panics if a non-finite number gets
+//! through unflagged or a round trip or rewind is not exact; [`mutate`] makes new inputs
 //! from a corpus. `tests/fuzz.rs` (CI, time-bounded), `examples/fuzz.rs` (grows the corpus) and
 //! the optional cargo-fuzz target in `fuzz/` all call these. Pure: no clock, files or threads.
 
@@ -145,7 +146,9 @@ pub fn bounded(s: &Scenario) -> Scenario {
 }
 
 /// Run one input through parse, validation, a bounded run, the check report, the CSV export and
-/// the summary, checking that no non-finite number passes unflagged.
+/// the summary, checking that no non-finite number passes unflagged, that a valid scenario's TOML
+/// and JSON exports read back as the same scenario, and that a completed run rewound to a recorded
+/// instant and run again ends in the same state bit for bit.
 ///
 /// Returns the outcome, or the broken invariant. Panics only where the library itself panics.
 pub fn try_exercise(bytes: &[u8]) -> Result<Outcome, Violation> {
@@ -172,6 +175,7 @@ pub fn try_exercise(bytes: &[u8]) -> Result<Outcome, Violation> {
             field: normalise_field(&first.field),
         });
     }
+    check_round_trip(&scenario)?;
     let small = bounded(&scenario);
     let mut run = Run::new(&small, HISTORY_BYTES).map_err(|r| {
         Violation(format!(
@@ -188,6 +192,9 @@ pub fn try_exercise(bytes: &[u8]) -> Result<Outcome, Violation> {
     check_summary_is_finite(&summary)?;
     if serde_json::to_string(&summary).is_err() {
         return Err(Violation("the summary does not serialise".into()));
+    }
+    if result.is_ok() {
+        check_rewind_is_exact(&mut run, small.integration.t_end_secs)?;
     }
     Ok(match result {
         Ok(()) => Outcome::RanOk {
@@ -216,6 +223,54 @@ pub fn exercise(bytes: &[u8]) -> Outcome {
         Ok(o) => o,
         Err(v) => panic!("fuzz invariant broken: {v}"),
     }
+}
+
+/// A valid scenario saved as TOML or JSON (the app's "Save scenario", `containment export`) reads
+/// back as the same scenario.
+fn check_round_trip(s: &Scenario) -> Result<(), Violation> {
+    for (format, text) in [("TOML", s.to_toml()), ("JSON", s.to_json())] {
+        match Scenario::parse(&text) {
+            Ok(back) if &back == s => {}
+            Ok(_) => {
+                return Err(Violation(format!(
+                    "a valid scenario saved as {format} reads back different:\n{text}"
+                )));
+            }
+            Err(e) => {
+                return Err(Violation(format!(
+                    "a valid scenario saved as {format} does not read back: {e}"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Rewinding to a recorded instant and running again reaches the same state bit for bit (the
+/// snapshot holds everything, including the disturbance's random generator).
+fn check_rewind_is_exact(run: &mut Run, t_end_secs: f64) -> Result<(), Violation> {
+    let end: Vec<u64> = run.sim().state().iter().map(|v| v.to_bits()).collect();
+    let samples = run.recorder().samples();
+    let Some(mid) = samples.get(samples.len() / 2).map(|s| s.t_secs) else {
+        return Ok(());
+    };
+    if !run.rewind_to(mid) {
+        return Err(Violation(format!(
+            "could not rewind to the recorded t = {mid}"
+        )));
+    }
+    if let Err(e) = run.run_to(t_end_secs, |_| {}) {
+        return Err(Violation(format!(
+            "the run completed, but after rewinding to t = {mid} it stops: {e}"
+        )));
+    }
+    let again: Vec<u64> = run.sim().state().iter().map(|v| v.to_bits()).collect();
+    if again != end {
+        return Err(Violation(format!(
+            "rewinding to t = {mid} and running again ends in a different state"
+        )));
+    }
+    Ok(())
 }
 
 fn check_report_is_finite(r: &check::CheckReport) -> Result<(), Violation> {

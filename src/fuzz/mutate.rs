@@ -286,6 +286,8 @@ impl Mutator {
                 } else {
                     1
                 };
+                let block_bytes: usize = block.iter().map(Vec::len).sum();
+                let copies = copies.min(MAX_INPUT_BYTES / block_bytes.max(1)).max(1);
                 for _ in 0..copies {
                     out.splice(end..end, block.iter().cloned());
                 }
@@ -397,13 +399,19 @@ impl Mutator {
             2 => *node = serde_json::json!(-1.0),
             3 => *node = serde_json::json!(0),
             4 => {
-                // A huge array of one element repeated.
-                let len = [7usize, 100, 2_000][self.below(3)];
-                *node = Value::Array(vec![node.clone(); len]);
+                // A huge array of one element repeated (capped so the file stays near the size
+                // limit: repeating a whole table thousands of times only makes slow inputs).
+                let len = [7usize, 100, 2_000][self.below(3)].min(MAX_INPUT_BYTES / size_of(node));
+                *node = Value::Array(vec![node.clone(); len.max(1)]);
             }
             5 => {
-                // Deep nesting.
+                // Deep nesting (of small nodes: serialisers are slow on deep trees of big ones).
                 let depth = [5usize, 64, 200][self.below(3)];
+                let depth = if size_of(node) > 256 {
+                    depth.min(8)
+                } else {
+                    depth
+                };
                 for _ in 0..depth {
                     *node = Value::Array(vec![node.clone()]);
                 }
@@ -420,6 +428,7 @@ impl Mutator {
                         } else {
                             1
                         };
+                        let copies = copies.min(MAX_INPUT_BYTES / size_of(&e)).max(1);
                         for _ in 0..copies {
                             a.push(e.clone());
                         }
@@ -455,6 +464,11 @@ impl Mutator {
         }
         special
     }
+}
+
+/// Serialised size of a node [bytes] (at least 1).
+fn size_of(v: &serde_json::Value) -> usize {
+    serde_json::to_string(v).map_or(1, |t| t.len().max(1))
 }
 
 /// Written into the tree in place of a non-finite float, then replaced in the TOML text.

@@ -59,6 +59,8 @@ pub struct Summary {
     pub slowest_secs: f64,
     /// The slowest input itself.
     pub slowest_input: Vec<u8>,
+    /// Slowest mutation (making an input, not running it) [s].
+    pub slowest_mutation_secs: f64,
     /// Distinct failures (by message with digits removed), in the order found.
     pub failures: Vec<Failure>,
 }
@@ -67,11 +69,12 @@ impl Summary {
     /// The one-line report.
     pub fn line(&self) -> String {
         format!(
-            "fuzz: {} inputs in {:.1} s, {} distinct outcome signatures, slowest input {:.3} s, {} saved, {}",
+            "fuzz: {} inputs in {:.1} s, {} distinct outcome signatures, slowest input {:.3} s, slowest mutation {:.3} s, {} saved, {}",
             self.inputs,
             self.secs,
             self.signatures.len(),
             self.slowest_secs,
+            self.slowest_mutation_secs,
             self.saved.len(),
             match self.failures.first() {
                 None => "no failures".to_owned(),
@@ -187,6 +190,7 @@ pub fn run(cfg: &Config) -> Summary {
         saved: Vec::new(),
         slowest_secs: 0.0,
         slowest_input: Vec::new(),
+        slowest_mutation_secs: 0.0,
         failures: Vec::new(),
     };
     let mut failure_kinds = std::collections::BTreeSet::new();
@@ -205,7 +209,12 @@ pub fn run(cfg: &Config) -> Summary {
                 }
                 let base = &pool[mutator.below(pool.len())];
                 let other = &pool[mutator.below(pool.len())];
-                (mutator.mutate(base, other), false)
+                let t0 = Instant::now();
+                let input = mutator.mutate(base, other);
+                summary.slowest_mutation_secs = summary
+                    .slowest_mutation_secs
+                    .max(t0.elapsed().as_secs_f64());
+                (input, false)
             }
         };
         let t0 = Instant::now();
