@@ -7,6 +7,7 @@
 #[path = "support/fuzz_driver.rs"]
 mod driver;
 
+use std::io::Write as _;
 use std::time::Duration;
 
 fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
@@ -37,7 +38,13 @@ fn fuzz_corpus_and_mutations() {
         max_failures: 1,
     };
     let summary = driver::run(&cfg);
-    println!("{} (seed {:#x})", summary.line(), cfg.seed);
+    // Straight to stderr, past libtest's capture, so CI logs show the line for a passing run too.
+    let _ = writeln!(
+        std::io::stderr(),
+        "{} (seed {:#x})",
+        summary.line(),
+        cfg.seed
+    );
     if let Some(f) = summary.failures.first() {
         panic!(
             "fuzzing found a failure: {}\ninput written to {}\nreproduce: {}",
