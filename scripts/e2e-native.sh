@@ -4,7 +4,9 @@
 # and a second screenshot 2 s later differs (the simulation is running, the window is not frozen).
 #
 #   scripts/e2e-native.sh        (E2E_OUT=dir, default target/e2e; NATIVE_SECS=8 how long to run;
-#                                 WGPU_BACKEND=gl to use GL on llvmpipe instead of Vulkan on lavapipe)
+#                                 WGPU_BACKEND=gl to use GL on llvmpipe instead of Vulkan on lavapipe;
+#                                 CONTAINMENT_PRESET=swarm:1000:auv (or a preset name) to start the app
+#                                 on that scenario; the status line then gives its fps and real-time factor)
 #
 # Rendering is software (Mesa lavapipe or llvmpipe): no GPU needed.
 set -euo pipefail
@@ -65,7 +67,7 @@ xdpyinfo >/dev/null 2>&1 || die "Xvfb on $DISPLAY does not answer; see $OUT/xvfb
 say "Xvfb on $DISPLAY (1280x800x24)"
 
 # --- the app -----------------------------------------------------------------------------------------------------
-# CONTAINMENT_STATUS_FILE: if the app supports it, it writes its status JSON there (read below for fps/rtf).
+# CONTAINMENT_STATUS_FILE: the app writes its status JSON there once a second (read below for fps/rtf).
 STATUS_FILE="$OUT/native-status.json"
 rm -f "$STATUS_FILE"
 CONTAINMENT_STATUS_FILE="$STATUS_FILE" "$BIN" >"$APP_LOG" 2>&1 &

@@ -330,7 +330,8 @@ pub fn gains_ui(
             .sim()
             .gains()
             .iter()
-            .filter(|g| !Conditions::of(g).holds_17())
+            // (17) is about α only: no eigenvalue solve per follower per frame.
+            .filter(|g| !(g.alpha1 > 0.5 && g.alpha2 > 0.5))
             .count();
         if failing > 0 {
             ui.label(RichText::new(format!("{failing} of {nf} followers break (17)")).small());

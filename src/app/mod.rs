@@ -388,14 +388,7 @@ impl ContainmentApp {
         self.settings.swarm = spec;
         let result = match spec.build() {
             Ok(s) => {
-                let source = format!(
-                    "generated swarm: {} followers ({}), {} leaders, {}, seed {}",
-                    spec.followers,
-                    spec.model.label(),
-                    spec.leaders,
-                    spec.graph.label(),
-                    spec.seed
-                );
+                let source = format!("swarm (seed {})", spec.seed);
                 self.load_scenario(s, &source)
             }
             Err(e) => Err(format!(
@@ -1001,7 +994,8 @@ impl ContainmentApp {
         if stride > 1 {
             ui.label(
                 RichText::new(format!(
-                    "{nf} followers: trails and equilibrium rings for every {stride}th follower only ({} of {nf})",
+                    "{nf} followers: trails and equilibrium rings for every {} follower only ({} of {nf})",
+                    ordinal(stride),
                     nf.div_ceil(stride)
                 ))
                 .small()
@@ -1156,6 +1150,18 @@ impl ContainmentApp {
     }
 }
 
+/// "2nd", "3rd", "4th", "11th", "21st".
+fn ordinal(n: usize) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
 /// A top view (x–y) painted by egui, standing in for the 3D view when there is no GPU.
 fn flat_view(ui: &mut egui::Ui, scene: &scene::Scene3d) {
     ui.label(
@@ -1263,6 +1269,21 @@ pub fn run_native() -> eframe::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ordinals_read_as_english() {
+        // The trail note says "every 2nd follower", not "every 2th".
+        let got: Vec<String> = [1, 2, 3, 4, 11, 12, 13, 21, 22, 101, 111]
+            .map(ordinal)
+            .to_vec();
+        assert_eq!(
+            got,
+            [
+                "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st",
+                "111th"
+            ]
+        );
+    }
 
     #[test]
     fn digest_is_fnv1a_of_the_bits() {

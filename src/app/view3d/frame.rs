@@ -250,6 +250,9 @@ pub struct BuildParams {
     pub theme: Theme,
 }
 
+/// Above this many followers bodies are drawn with the coarse meshes (software rasterisers spend
+/// most of a 10,000-follower frame on the fine meshes' triangles).
+pub const COARSE_MESHES_ABOVE: usize = 1500;
 /// Hull face alpha: enough to read the volume, little enough to see followers inside.
 const HULL_FACE_ALPHA: f32 = 0.2;
 /// Widths [px].
@@ -271,7 +274,13 @@ pub fn build(scene: &Scene3d, params: &BuildParams, out: &mut FrameGeometry) {
     let r = params.marker_radius.max(1e-6);
     let fallback = [0.8, 0.8, 0.8, 1.0];
 
-    // --- Mesh instances, grouped by mesh.
+    // --- Mesh instances, grouped by mesh; large swarms use the coarse meshes.
+    out.instance_ranges = Default::default();
+    let (sphere_kind, vehicle_kind) = if scene.followers.len() > COARSE_MESHES_ABOVE {
+        (MeshKind::SphereLow, MeshKind::VehicleLow)
+    } else {
+        (MeshKind::Sphere, MeshKind::Vehicle)
+    };
     let identity = Mat3::IDENTITY.to_cols_array_2d();
     let start = out.instances.len() as u32;
     for (i, p) in scene.leaders.iter().enumerate() {
@@ -296,7 +305,7 @@ pub fn build(scene: &Scene3d, params: &BuildParams, out: &mut FrameGeometry) {
             color: f.color,
         });
     }
-    out.instance_ranges[MeshKind::Sphere as usize] = start..out.instances.len() as u32;
+    out.instance_ranges[sphere_kind as usize] = start..out.instances.len() as u32;
     let start = out.instances.len() as u32;
     for f in &scene.followers {
         if let BodyShape::Vehicle { length } = f.shape {
@@ -317,7 +326,7 @@ pub fn build(scene: &Scene3d, params: &BuildParams, out: &mut FrameGeometry) {
             });
         }
     }
-    out.instance_ranges[MeshKind::Vehicle as usize] = start..out.instances.len() as u32;
+    out.instance_ranges[vehicle_kind as usize] = start..out.instances.len() as u32;
 
     // --- Grid on z = 0, fading with distance from its centre.
     let start = out.lines.len() as u32;
@@ -519,8 +528,37 @@ mod tests {
         };
         let mut g = FrameGeometry::default();
         build(&scene, &params(), &mut g);
-        assert_eq!(g.instance_ranges, [0..4, 4..6, 6..7]);
+        assert_eq!(g.instance_ranges, [0..4, 4..6, 6..7, 0..0, 0..0]);
         assert_eq!(g.instances.len(), 7);
+    }
+
+    #[test]
+    fn large_swarms_use_the_coarse_meshes_and_a_rebuild_clears_them() {
+        // Above COARSE_MESHES_ABOVE followers every body is an instance of a coarse mesh and the
+        // fine meshes draw nothing; a later small scene goes back to the fine meshes only.
+        let n = COARSE_MESHES_ABOVE + 1;
+        let mut followers = vec![follower(BodyShape::Sphere, 0); n];
+        followers[0] = follower(BodyShape::Vehicle { length: 0.5 }, 0);
+        let scene = Scene3d {
+            leaders: vec![[0.0; 3]; 4],
+            followers,
+            ..Default::default()
+        };
+        let mut g = FrameGeometry::default();
+        build(&scene, &params(), &mut g);
+        let len = |k: MeshKind| g.instance_ranges[k as usize].len();
+        assert_eq!((len(MeshKind::Sphere), len(MeshKind::Vehicle)), (0, 0));
+        assert_eq!(
+            (len(MeshKind::SphereLow), len(MeshKind::VehicleLow)),
+            (n - 1, 1)
+        );
+        let small = Scene3d {
+            followers: vec![follower(BodyShape::Sphere, 0)],
+            ..Default::default()
+        };
+        build(&small, &params(), &mut g);
+        assert_eq!(g.instance_ranges[MeshKind::SphereLow as usize].len(), 0);
+        assert_eq!(g.instance_ranges[MeshKind::Sphere as usize].len(), 1);
     }
 
     #[test]

@@ -49,10 +49,14 @@ pub enum MeshKind {
     Sphere = 1,
     /// Vehicle of length 1, nose at +x, fin at +z.
     Vehicle = 2,
+    /// Unit sphere with 48 triangles instead of 252, for large swarms.
+    SphereLow = 3,
+    /// The vehicle with a coarse hull and the fin only (60 triangles instead of 324).
+    VehicleLow = 4,
 }
 
 /// Number of [`MeshKind`]s.
-pub const MESH_KINDS: usize = 3;
+pub const MESH_KINDS: usize = 5;
 
 /// Builder for one mesh.
 #[derive(Default)]
@@ -140,7 +144,8 @@ impl Builder {
     }
 }
 
-/// Build the diamond, sphere and vehicle meshes and their ranges (indexed by [`MeshKind`]).
+/// Build the diamond, sphere and vehicle meshes (and coarse sphere and vehicle) and their ranges
+/// (indexed by [`MeshKind`]).
 pub fn unit_meshes() -> (MeshSet, [MeshRange; MESH_KINDS]) {
     let diamond = {
         let mut b = Builder::default();
@@ -196,8 +201,26 @@ pub fn unit_meshes() -> (MeshSet, [MeshRange; MESH_KINDS]) {
         b
     };
 
+    let sphere_low = {
+        let mut b = Builder::default();
+        b.ellipsoid(Vec3::ONE, 4, 6, |_| 0.0);
+        b
+    };
+    let vehicle_low = {
+        let mut b = Builder::default();
+        b.ellipsoid(Vec3::new(0.5, 0.1, 0.1), 4, 6, |x| {
+            if x > 0.3 { 0.6 } else { 0.0 }
+        });
+        b.cuboid(
+            Vec3::new(-0.46, -0.012, 0.05),
+            Vec3::new(-0.26, 0.012, 0.22),
+            -0.55,
+        );
+        b
+    };
+
     let mut set = MeshSet::default();
-    let ranges = [diamond, sphere, vehicle].map(|b| {
+    let ranges = [diamond, sphere, vehicle, sphere_low, vehicle_low].map(|b| {
         let first_vertex = set.vertices.len() as u32;
         let first = set.indices.len() as u32;
         set.vertices.extend(b.vertices);
@@ -226,6 +249,16 @@ mod tests {
                 assert!(v < end, "mesh {k}: index {i}");
             }
         }
+    }
+
+    #[test]
+    fn coarse_meshes_have_at_most_a_quarter_of_the_triangles() {
+        // The large-swarm meshes cut the rasteriser's work per follower at least 4×.
+        let (_, r) = unit_meshes();
+        let tris = |k: MeshKind| r[k as usize].indices.len() / 3;
+        assert!(4 * tris(MeshKind::SphereLow) <= tris(MeshKind::Sphere));
+        assert!(4 * tris(MeshKind::VehicleLow) <= tris(MeshKind::Vehicle));
+        assert!(tris(MeshKind::SphereLow) > 0 && tris(MeshKind::VehicleLow) > 0);
     }
 
     #[test]
