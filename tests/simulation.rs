@@ -276,6 +276,34 @@ fn auv_pitch_singularity_stops_the_run() {
     assert!(err_free(&sim));
 }
 
+/// An AUV resting at 84.2° pitch makes a step blow up before its pitch reaches the 85° guard; the
+/// stop names that AUV, not a neighbour whose stage state went wild (found by the fuzzer).
+#[test]
+fn a_blow_up_near_the_singularity_names_the_pitched_auv() {
+    let mut s = presets::paper();
+    s.followers[0].q0[4] = 1.47;
+    s.followers[0].qd0 = None;
+    let mut sim = Simulation::new(&s).unwrap();
+    let err = (0..5000)
+        .find_map(|_| sim.step().err())
+        .expect("the run stops");
+    match err {
+        SimError::Model {
+            source: ModelError::PitchSingularity { pitch_deg },
+            follower,
+            ..
+        } => {
+            assert_eq!(follower, "F1");
+            assert!(
+                pitch_deg.abs() < 90.0,
+                "a real pitch, not garbage: {pitch_deg}"
+            );
+        }
+        other => panic!("unexpected {other:?}"),
+    }
+    assert!(err_free(&sim));
+}
+
 fn err_free(sim: &Simulation) -> bool {
     sim.state().iter().all(|v| v.is_finite())
 }

@@ -19,6 +19,11 @@ use nalgebra::DMatrix;
 /// the pitch ever lands near 90°: stopping here names the cause instead of a vague divergence.
 pub const PITCH_LIMIT_DEG: f64 = 85.0;
 
+/// A step that fails while an AUV's pitch is beyond this [deg] at the step's start is blamed on that
+/// AUV: near ±90° its M* is so stiff that a step overflows (or a neighbour's stage state goes wild)
+/// before its own pitch reaches [`PITCH_LIMIT_DEG`].
+const PITCH_BLAME_DEG: f64 = 80.0;
+
 /// Why a run stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SimError {
@@ -97,14 +102,8 @@ impl Simulation {
     pub fn new(scenario: &Scenario) -> Result<Self, Report> {
         let c = validate::compile(scenario)?;
         let (nf, nl, m) = (c.models.len(), c.leaders.len(), c.dim);
-        let weights = c.topology.equilibrium_weights().ok_or_else(|| Report {
-            errors: vec![validate::Issue {
-                field: "edges".into(),
-                message: "L_B is not positive definite".into(),
-                fix: "connect every follower to a leader through the graph (Assumption 5)".into(),
-            }],
-            warnings: Vec::new(),
-        })?;
+        // Validation already solved for Lemma 1's weights (and checked them finite).
+        let weights = c.equilibrium_weights;
         let mut x = vec![0.0; 3 * nf * m];
         x[..nf * m].copy_from_slice(&c.q0);
         x[nf * m..2 * nf * m].copy_from_slice(&c.qd0);
@@ -275,17 +274,26 @@ impl Simulation {
     /// Advance one RK4 step of `dt`. On error the state is left at the start of the failed step.
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time_secs();
-        self.step_inner().map_err(
-            |e| match (e, self.near_pitch_singularity(PITCH_LIMIT_DEG)) {
-                // An AUV close to pitch ±90° makes M* = J⁻ᵀMJ⁻¹ so stiff that the step overflows (or a
-                // neighbour's stage state goes wild) before its pitch reaches the guard band: name the
-                // vehicle that caused it rather than a generic divergence elsewhere.
+        self.step_inner().map_err(|e| match e {
+            // rhs and the pitch guard only know indices; name the follower here.
+            SimError::Model {
+                t_secs,
+                follower,
+                source: source @ ModelError::PitchSingularity { .. },
+            } => SimError::Model {
+                t_secs,
+                follower: self.follower_name(index_of(&follower)),
+                source,
+            },
+            // An AUV close to pitch ±90° makes M* = J⁻ᵀMJ⁻¹ so stiff that the step overflows (or a
+            // neighbour's stage state goes wild) before its pitch reaches the guard band: name the
+            // vehicle that caused it rather than a generic divergence elsewhere.
+            other => match (other, self.near_pitch_singularity(PITCH_BLAME_DEG)) {
                 (_, Some((i, pitch_deg))) => SimError::Model {
                     t_secs: t,
                     follower: self.follower_name(i),
                     source: ModelError::PitchSingularity { pitch_deg },
                 },
-                // rhs only knows indices; name the follower here.
                 (
                     SimError::Model {
                         t_secs,
@@ -293,20 +301,14 @@ impl Simulation {
                         source,
                     },
                     None,
-                ) => {
-                    let i = follower
-                        .trim_start_matches('#')
-                        .parse()
-                        .unwrap_or(usize::MAX);
-                    SimError::Model {
-                        t_secs,
-                        follower: self.follower_name(i),
-                        source,
-                    }
-                }
+                ) => SimError::Model {
+                    t_secs,
+                    follower: self.follower_name(index_of(&follower)),
+                    source,
+                },
                 (other, None) => other,
             },
-        )
+        })
     }
 
     fn step_inner(&mut self) -> Result<(), SimError> {
@@ -326,8 +328,15 @@ impl Simulation {
                 source: ModelError::PitchSingularity { pitch_deg },
             });
         }
-        if let Some(bad) = self.x_stage.iter().position(|v| !v.is_finite()) {
-            let n = self.num_followers() * self.sys.dim;
+        // A blown-up stage can leave non-finite values or finite garbage angles (|θ| ≫ π, which the
+        // pitch guard above ignores so that it does not blame the wrong vehicle).
+        let n = self.num_followers() * self.sys.dim;
+        let bad = self
+            .x_stage
+            .iter()
+            .position(|v| !v.is_finite())
+            .or_else(|| auv_pitch_jump(&self.sys, &self.x_stage).map(|i| i * self.sys.dim + 4));
+        if let Some(bad) = bad {
             let what =
                 ["configuration q", "velocity q̇", "controller state ν"][(bad / n.max(1)).min(2)];
             return Err(SimError::Diverged {
@@ -436,12 +445,7 @@ impl Simulation {
         if !r.is_valid() {
             return Err(r);
         }
-        let Some(weights) = topology.equilibrium_weights() else {
-            r.errors.push(validate::Issue {
-                field: "edges".into(),
-                message: "L_B is not positive definite".into(),
-                fix: "connect every follower to a leader".into(),
-            });
+        let Some(weights) = validate::check_equilibrium_weights(&mut r, &topology) else {
             return Err(r);
         };
         self.sys.topology = topology;
@@ -461,9 +465,30 @@ fn pitch_beyond(sys: &System, x: &[f64], limit_deg: f64) -> Option<(usize, f64)>
         .enumerate()
         .filter(|(_, model)| matches!(model, Model::Auv(_)))
         .filter_map(|(i, _)| Some((i, *x.get(i * m + 4)?)))
+        // Beyond ±π the step blew up: that is a divergence, not this AUV's pitch.
+        .filter(|(_, th)| th.abs() <= std::f64::consts::PI)
         .min_by(|a, b| libm::cos(a.1).abs().total_cmp(&libm::cos(b.1).abs()))?;
     (libm::cos(closest.1).abs() < libm::cos(limit_deg.to_radians()))
         .then_some((closest.0, closest.1.to_degrees()))
+}
+
+/// The follower index in a `#i` placeholder name (usize::MAX if it is not one).
+fn index_of(placeholder: &str) -> usize {
+    placeholder
+        .trim_start_matches('#')
+        .parse()
+        .unwrap_or(usize::MAX)
+}
+
+/// The first AUV whose pitch left [−π, π]: from |θ| < 85° no step of a sane run gets there, so the
+/// step blew up.
+fn auv_pitch_jump(sys: &System, x: &[f64]) -> Option<usize> {
+    let m = sys.dim;
+    sys.models.iter().enumerate().position(|(i, model)| {
+        matches!(model, Model::Auv(_))
+            && x.get(i * m + 4)
+                .is_some_and(|th| th.abs() > std::f64::consts::PI)
+    })
 }
 
 fn fill_leaders(sys: &System, t: f64, scratch: &mut Scratch) {
