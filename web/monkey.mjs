@@ -196,11 +196,14 @@ async function checkHealthy(page, errors, when) {
 // layout does not depend on the scenario or the side panel). A click is verified through the status afterwards.
 const PLAY_BUTTON = [36, 37];
 const RESET_BUTTON = [157, 37];
+const SCENARIO_MENU = [34, 12];
+const PAPER_PRESET_ITEM = [34, 59];
 
 /**
  * Bring the app back to playing live: Escape (leave menus, popups and text fields), then Space if it is merely
  * paused, the Play button if it is looking back in history (Space does not leave look-back) or Space did not help,
- * and Reset if the run keeps stopping on an error (the monkey may have set gains that make it diverge).
+ * Reset if the run keeps stopping on an error, and Scenario → paper if it still does (Reset keeps the live gain
+ * edits, and the monkey may have typed gains such as 1e9 that make any run diverge: the app then says so, correctly).
  */
 async function bringBackToPlaying(page, log) {
     for (let i = 0; i < 3; i++) await page.keyboard.press('Escape');
@@ -208,12 +211,17 @@ async function bringBackToPlaying(page, log) {
     await page.mouse.move(VIEWPORT.width - 200, 200);
     await sleep(300);
     let status = await readStatus(page);
-    for (let attempt = 0; attempt < 6; attempt++) {
+    for (let attempt = 0; attempt < 8; attempt++) {
         if (status.playing && status.scrubbed_time_secs == null) break;
         let what;
-        if (attempt >= 3 && status.last_error) {
+        if (attempt === 3 && status.last_error) {
             what = 'Reset button';
             await page.mouse.click(...RESET_BUTTON);
+        } else if (attempt === 5 && status.last_error) {
+            what = 'Scenario menu → paper (discards the live edits)';
+            await page.mouse.click(...SCENARIO_MENU);
+            await sleep(1500);
+            await page.mouse.click(...PAPER_PRESET_ITEM);
         } else if (status.scrubbed_time_secs == null && attempt === 0) {
             what = 'Space';
             await page.keyboard.press('Space');
