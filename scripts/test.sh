@@ -20,9 +20,9 @@ step "core, CLI and figure tests (no GUI crates), bad-input tests and 60 s of fu
 CONTAINMENT_FUZZ_SECS=60 cargo test --no-default-features
 step "app UI tests (egui_kittest, no GPU)"
 cargo test --test app_ui
+cargo test --test app_bad_input
 step "one hour of simulated time, memory bounded (counting allocator)"
 cargo test --test long_run
-cargo test --test app_bad_input
 step "native app under Xvfb"
 bash scripts/e2e-native.sh
 step "web app in headless Chromium (WebGL2 and WebGPU)"

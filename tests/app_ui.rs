@@ -285,6 +285,29 @@ fn scrubbing_looks_back_and_resimulating_drops_later_history() {
 }
 
 #[test]
+fn space_while_looking_back_resumes_from_the_present() {
+    // Space does what the Play button does: after scrubbing back it drops the scrub position and
+    // the run advances again (it used to say "playing" while the clock stood still).
+    let mut h = paused_app();
+    for _ in 0..2000 {
+        h.state_mut().run_mut().step().expect("steps");
+    }
+    let t_end = h.state().run().sim().time_secs();
+    slider(&h, "time [s]").set_value_accesskit(0.5);
+    h.run_steps(2);
+    assert_eq!(h.state().status().scrubbed_time_secs, Some(0.5));
+    h.key_press(egui::Key::Space);
+    h.run_steps(3);
+    let status = h.state().status();
+    assert!(status.playing);
+    assert_eq!(status.scrubbed_time_secs, None);
+    assert!(
+        h.state().run().sim().time_secs() > t_end,
+        "the run advances from the present"
+    );
+}
+
+#[test]
 fn presets_load_from_the_menu_and_the_theme_toggles() {
     // The Scenario menu loads another preset; the theme button flips the persisted setting.
     let mut h = paused_app();

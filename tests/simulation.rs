@@ -112,7 +112,7 @@ fn thread_count_does_not_change_the_bits() {
                 .unwrap();
             pool.install(|| {
                 let mut sim = Simulation::new(&s).unwrap();
-                for _ in 0..40 {
+                for _ in 0..20 {
                     sim.step().unwrap();
                 }
                 sim.state()

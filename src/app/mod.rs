@@ -282,6 +282,17 @@ impl ContainmentApp {
         self.stepper.clear_debt();
     }
 
+    /// The Play/Pause button and Space: pause a live run, or play — and after looking back in the
+    /// history, playing continues from the present.
+    pub fn toggle_play(&mut self) {
+        if self.scrub.is_some() {
+            self.scrub = None;
+            self.set_playing(true);
+        } else {
+            self.set_playing(!self.playing);
+        }
+    }
+
     /// The error banner's text, if one is shown.
     pub fn error_text(&self) -> Option<&str> {
         self.error.as_deref()
@@ -534,7 +545,7 @@ impl ContainmentApp {
         self.handle_file_events(ui.ctx());
         self.step_frame(real_dt);
         if ui.input(|i| i.key_pressed(egui::Key::Space)) && !ui.ctx().egui_wants_keyboard_input() {
-            self.set_playing(!self.playing);
+            self.toggle_play();
         }
 
         egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
@@ -674,13 +685,7 @@ impl ContainmentApp {
             "▶ Play"
         };
         if ui.button(play_text).on_hover_text("Space").clicked() {
-            if self.scrub.is_some() {
-                // Playing after looking back continues from the present.
-                self.scrub = None;
-                self.set_playing(true);
-            } else {
-                self.set_playing(!self.playing);
-            }
+            self.toggle_play();
         }
         if ui
             .button("⇥ Step")

@@ -518,10 +518,12 @@ impl OdeSystem for Plant<'_> {
     }
 }
 
-/// Networks at least this large spread each RK4 stage over threads (native builds only). Smaller
-/// ones (the paper's five AUVs) run faster on one thread than the hand-offs cost.
+/// Networks with at least this many follower coordinates (F·m) spread each RK4 stage over threads
+/// (native builds only). Smaller ones run faster on one thread than the hand-offs cost: measured on
+/// 2 cores (`cargo bench --bench sim`), 1,000 3-D point masses ran 0.79× as fast on 2 threads and
+/// 5,000 AUVs 1.5× as fast.
 #[cfg(not(target_arch = "wasm32"))]
-const PARALLEL_MIN_FOLLOWERS: usize = 256;
+const PARALLEL_MIN_COORDS: usize = 9_000;
 
 /// Followers per parallel work item: large enough to amortise a hand-off, small enough to balance.
 #[cfg(not(target_arch = "wasm32"))]
@@ -562,7 +564,7 @@ fn rhs(
     let stage = dist.stage(t);
     let sig = &mut scratch.signals;
     #[cfg(not(target_arch = "wasm32"))]
-    if nf >= PARALLEL_MIN_FOLLOWERS && rayon::current_num_threads() > 1 {
+    if n >= PARALLEL_MIN_COORDS && rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
         let c = PARALLEL_CHUNK * m;
         (
