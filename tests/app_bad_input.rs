@@ -249,11 +249,12 @@ fn assert_stopped_with_history(h: &mut Harness<'static, ContainmentApp>, needles
 
 #[test]
 fn a_diverging_run_stops_with_the_message_and_keeps_its_history() {
-    // dt = 0.5 on the paper preset is a valid file, but RK4 diverges within a few steps: the app
-    // stops playing, says so, and the samples up to the divergence stay scrubbable and exportable.
+    // dt = 0.05 on the paper preset is a valid file, but RK4 diverges within a few steps (at
+    // t = 0.15 s): the app stops playing, says so, and the samples up to the divergence stay
+    // scrubbable and exportable.
     let mut app = ContainmentApp::new_headless();
-    let text = edit(&preset_text("paper"), "dt_secs = 0.001", "dt_secs = 0.5");
-    app.load_scenario_text("paper-dt05.toml", &text)
+    let text = edit(&preset_text("paper"), "dt_secs = 0.001", "dt_secs = 0.05");
+    app.load_scenario_text("paper-dt005.toml", &text)
         .expect("valid file");
     let mut h = harness(app);
     play_until_stopped(&mut h, 200);

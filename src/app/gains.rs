@@ -116,29 +116,12 @@ fn follower_rows(ui: &mut egui::Ui, run: &Run, target: &mut Target) {
         .accessible_name("filter followers");
         ui.data_mut(|d| d.insert_temp(filter_id, filter.clone()));
     }
-    let needle = filter.trim().to_lowercase();
-    let shown: Vec<usize> = (0..followers.len())
-        .filter(|&i| {
-            needle.is_empty()
-                || followers
-                    .get(i)
-                    .is_some_and(|f| f.name.to_lowercase().contains(&needle))
-        })
-        .collect();
-    if shown.is_empty() {
-        ui.label("no follower matches");
-        return;
-    }
-    let row_h = ui.spacing().interact_size.y;
-    egui::ScrollArea::vertical()
-        .max_height(row_h * PICKER_ROWS)
-        .show_rows(ui, row_h, shown.len(), |ui, rows| {
-            for &i in shown.get(rows).unwrap_or(&[]) {
-                if let Some(f) = followers.get(i) {
-                    ui.selectable_value(target, Some(i), f.name.as_str());
-                }
-            }
-        });
+    let names: Vec<&str> = followers.iter().map(|f| f.name.as_str()).collect();
+    super::widgets::filtered_follower_rows(ui, &names, &filter, PICKER_ROWS, |ui, i| {
+        if let Some(name) = names.get(i) {
+            ui.selectable_value(target, Some(i), *name);
+        }
+    });
 }
 
 /// Draw the gain panel for `target` and apply edits to the running simulation.

@@ -18,6 +18,7 @@ pub mod topology;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod widgets;
 
 /// Start the web app on the page's canvas (see [`web`]).
 #[cfg(target_arch = "wasm32")]
@@ -196,6 +197,9 @@ impl ContainmentApp {
                 && let Err(e) = app.load_named(&name)
             {
                 log::error!("CONTAINMENT_PRESET={name}: {e}");
+                app.error = Some(theme::plain(&format!(
+                    "CONTAINMENT_PRESET={name}: {e} (the paper preset runs instead)"
+                )));
             }
             app.status_file = std::env::var_os("CONTAINMENT_STATUS_FILE")
                 .map(|p| (std::path::PathBuf::from(p), f64::NEG_INFINITY));

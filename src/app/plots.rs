@@ -253,44 +253,23 @@ fn follower_picker(
             .small()
             .weak(),
     );
-    let needle = filter.trim().to_lowercase();
-    let shown: Vec<usize> = if needle.is_empty() {
-        (0..nf).collect()
-    } else {
-        (0..nf)
-            .filter(|&i| {
-                names
-                    .get(i)
-                    .is_some_and(|n| n.to_lowercase().contains(&needle))
-            })
-            .collect()
-    };
-    if shown.is_empty() {
-        ui.label("no follower matches");
-        return;
-    }
-    let row_h = ui.spacing().interact_size.y;
-    egui::ScrollArea::vertical()
-        .max_height(row_h * PICKER_ROWS)
-        .show_rows(ui, row_h, shown.len(), |ui, rows| {
-            for &i in shown.get(rows).unwrap_or(&[]) {
-                let mut on = followers.contains(&i);
-                let enabled = on || followers.len() < MAX_PLOTTED;
-                let name = names.get(i).copied().unwrap_or("?");
-                let text = egui::RichText::new(name).color(theme::follower(i));
-                if ui
-                    .add_enabled(enabled, egui::Checkbox::new(&mut on, text))
-                    .changed()
-                {
-                    if on {
-                        followers.push(i);
-                        followers.sort_unstable();
-                    } else {
-                        followers.retain(|&j| j != i);
-                    }
-                }
+    super::widgets::filtered_follower_rows(ui, names, filter, PICKER_ROWS, |ui, i| {
+        let mut on = followers.contains(&i);
+        let enabled = on || followers.len() < MAX_PLOTTED;
+        let name = names.get(i).copied().unwrap_or("?");
+        let text = egui::RichText::new(name).color(theme::follower(i));
+        if ui
+            .add_enabled(enabled, egui::Checkbox::new(&mut on, text))
+            .changed()
+        {
+            if on {
+                followers.push(i);
+                followers.sort_unstable();
+            } else {
+                followers.retain(|&j| j != i);
             }
-        });
+        }
+    });
 }
 
 /// The plot panel. `followers` are the indices drawn; `t_marker` is the scrubbed (or current) time.

@@ -194,9 +194,9 @@ impl Run {
 fn first_non_finite(s: &Sample) -> Option<(usize, &'static str)> {
     let m = s.e1.len() / s.hull_distance_configuration.len().max(1);
     let per_coord: [(&[f64], &'static str); 3] = [
-        (&s.e1, "containment error e1"),
-        (&s.equilibrium_q, "equilibrium q_d"),
-        (&s.tau, "control input τ"),
+        (&s.e1, "containment error e1 is not finite"),
+        (&s.equilibrium_q, "equilibrium q_d is not finite"),
+        (&s.tau, "control input τ is not finite"),
     ];
     for (v, what) in per_coord {
         if let Some(k) = v.iter().position(|x| !x.is_finite()) {
@@ -204,13 +204,16 @@ fn first_non_finite(s: &Sample) -> Option<(usize, &'static str)> {
         }
     }
     let per_follower: [(&[f64], &'static str); 4] = [
-        (&s.hull_distance_position, "hull distance (position)"),
+        (
+            &s.hull_distance_position,
+            "hull distance (position) is not finite",
+        ),
         (
             &s.hull_distance_configuration,
-            "hull distance (configuration)",
+            "hull distance (configuration) is not finite",
         ),
-        (&s.force_norm, "force norm"),
-        (&s.moment_norm, "moment norm"),
+        (&s.force_norm, "force norm is not finite"),
+        (&s.moment_norm, "moment norm is not finite"),
     ];
     for (v, what) in per_follower {
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
@@ -218,7 +221,10 @@ fn first_non_finite(s: &Sample) -> Option<(usize, &'static str)> {
         }
     }
     if s.leader_q.iter().any(|x| !x.is_finite()) {
-        return Some((0, "leaders' q (a leader trajectory overflowed)"));
+        return Some((
+            0,
+            "leaders' q is not finite (a leader trajectory overflowed)",
+        ));
     }
-    (!s.e1_norm.is_finite()).then_some((0, "‖E1‖"))
+    (!s.e1_norm.is_finite()).then_some((0, "‖E1‖ is not finite"))
 }

@@ -29,14 +29,14 @@ const PITCH_BLAME_DEG: f64 = 80.0;
 pub enum SimError {
     /// A state became NaN or infinite.
     #[error(
-        "the run diverged at t = {t_secs:.4} s: follower {follower}'s {what} is not finite (try a smaller dt_secs or smaller gains)"
+        "the run diverged at t = {t_secs:.4} s: follower {follower}'s {what} (try a smaller dt_secs or smaller gains)"
     )]
     Diverged {
         /// Simulated time [s].
         t_secs: f64,
         /// Follower name.
         follower: String,
-        /// Which part of its state.
+        /// What happened to which part of its state, e.g. "velocity q̇ is not finite".
         what: &'static str,
     },
     /// A plant could not be evaluated (e.g. the AUV reached pitch ±90°).
@@ -337,8 +337,15 @@ impl Simulation {
             .position(|v| !v.is_finite())
             .or_else(|| auv_pitch_jump(&self.sys, &self.x_stage).map(|i| i * self.sys.dim + 4));
         if let Some(bad) = bad {
-            let what =
-                ["configuration q", "velocity q̇", "controller state ν"][(bad / n.max(1)).min(2)];
+            let what = if self.x_stage.get(bad).is_some_and(|v| v.is_finite()) {
+                "pitch θ jumped past ±180° within one step"
+            } else {
+                [
+                    "configuration q is not finite",
+                    "velocity q̇ is not finite",
+                    "controller state ν is not finite",
+                ][(bad / n.max(1)).min(2)]
+            };
             return Err(SimError::Diverged {
                 t_secs: t + self.dt,
                 follower: self.follower_name((bad % n.max(1)) / self.sys.dim),
