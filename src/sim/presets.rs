@@ -151,6 +151,25 @@ pub fn paper_double() -> Scenario {
     )
 }
 
+/// The joint-space sweep every leader of the `arms` preset (and of arm swarms) makes about its
+/// own centre.
+fn arm_leader_sweep() -> Vec<SineTerm> {
+    vec![
+        SineTerm {
+            coord: 0,
+            amplitude: 0.4,
+            omega_rad_s: 0.3,
+            phase_rad: 0.0,
+        },
+        SineTerm {
+            coord: 1,
+            amplitude: 0.3,
+            omega_rad_s: 0.2,
+            phase_rad: 1.0,
+        },
+    ]
+}
+
 /// Four leader arms and five nonidentical follower arms in joint space.
 pub fn arms() -> Scenario {
     let corners = [[0.2, 0.3], [1.0, 0.3], [1.0, 1.1], [0.2, 1.1]];
@@ -162,20 +181,7 @@ pub fn arms() -> Scenario {
             motion: MotionSpec::Sinusoids {
                 q0: c.to_vec(),
                 v: None,
-                terms: vec![
-                    SineTerm {
-                        coord: 0,
-                        amplitude: 0.4,
-                        omega_rad_s: 0.3,
-                        phase_rad: 0.0,
-                    },
-                    SineTerm {
-                        coord: 1,
-                        amplitude: 0.3,
-                        omega_rad_s: 0.2,
-                        phase_rad: 1.0,
-                    },
-                ],
+                terms: arm_leader_sweep(),
             },
         })
         .collect();

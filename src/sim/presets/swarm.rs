@@ -523,20 +523,7 @@ fn leaders(model: SwarmModel, count: usize) -> Vec<LeaderSpec> {
                     MotionSpec::Sinusoids {
                         q0: vec![0.6 + r * c, 0.7 + r * s],
                         v: None,
-                        terms: vec![
-                            SineTerm {
-                                coord: 0,
-                                amplitude: 0.4,
-                                omega_rad_s: 0.3,
-                                phase_rad: 0.0,
-                            },
-                            SineTerm {
-                                coord: 1,
-                                amplitude: 0.3,
-                                omega_rad_s: 0.2,
-                                phase_rad: 1.0,
-                            },
-                        ],
+                        terms: super::arm_leader_sweep(),
                     }
                 }
             };
