@@ -13,11 +13,12 @@ step "cargo fmt --check"
 cargo fmt --all -- --check
 step "clippy (core only, and with the app)"
 cargo clippy --no-default-features --all-targets -- -D warnings
+cargo clippy --no-default-features --features parallel --all-targets -- -D warnings
 cargo clippy --all-targets -- -D warnings
 step "core compiles for wasm32 without the app"
 cargo check --no-default-features --lib --target wasm32-unknown-unknown
 step "core, CLI and figure tests (no GUI crates), bad-input tests and 60 s of fuzzing"
-CONTAINMENT_FUZZ_SECS=60 cargo test --no-default-features
+CONTAINMENT_FUZZ_SECS=60 cargo test --no-default-features --features parallel
 step "app UI tests (egui_kittest, no GPU)"
 cargo test --test app_ui
 cargo test --test app_bad_input

@@ -283,15 +283,23 @@ fn check_report_is_finite(r: &check::CheckReport) -> Result<(), Violation> {
     }
     for (i, g) in r.gain_conditions.iter().enumerate() {
         let f = |n: &str| format!("check.gain_conditions[{i}].{n}");
-        finite(&f("alpha1"), g.alpha1)?;
-        finite(&f("alpha2"), g.alpha2)?;
-        finite(&f("chi_min"), g.chi_min)?;
-        finite(&f("k_s_min_eig"), g.k_s_min_eig)?;
-        if g.k_s_min_eig <= 0.0 {
+        for (k, c) in g.guarantee.conditions.iter().enumerate() {
+            if let Some(v) = c.value {
+                finite(&f(&format!("conditions[{k}].value")), v)?;
+            }
+        }
+        // Validation accepted the law, so every positive-definiteness it states must hold.
+        if let Some(c) = g
+            .guarantee
+            .conditions
+            .iter()
+            .find(|c| c.name.ends_with("positive definite") && c.holds != Some(true))
+        {
             return Err(Violation(format!(
-                "{} = {} but validation accepted k_s as positive definite",
-                f("k_s_min_eig"),
-                g.k_s_min_eig
+                "{}: '{}' is {:?} but validation accepted the law",
+                f("conditions"),
+                c.name,
+                c.value
             )));
         }
     }

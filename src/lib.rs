@@ -7,6 +7,7 @@
 
 #[cfg(feature = "app")]
 pub mod app;
+pub mod compare;
 pub mod digest;
 pub mod export;
 pub mod fuzz;

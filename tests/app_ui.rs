@@ -39,6 +39,14 @@ fn follower_neighbours(app: &ContainmentApp, i: usize) -> Vec<usize> {
         .collect()
 }
 
+/// Follower's paper-law gains (these tests run the paper's law).
+fn paper(l: &containment::sim::laws::Law) -> containment::sim::laws::paper::PaperLaw {
+    match l {
+        containment::sim::laws::Law::Paper(p) => p.clone(),
+        other => panic!("expected the paper's law, found {}", other.kind()),
+    }
+}
+
 #[test]
 fn panels_exist_and_the_3d_view_has_a_placeholder_without_a_gpu() {
     // Every panel the issue lists is on screen, and without a wgpu render state the 3D view shows
@@ -91,7 +99,10 @@ fn moving_a_gain_slider_changes_the_running_gains_without_a_reset() {
         h.state()
             .run()
             .sim()
-            .gains()
+            .laws()
+            .iter()
+            .map(paper)
+            .collect::<Vec<_>>()
             .iter()
             .all(|g| (g.alpha1 - 0.2).abs() < 1e-12)
     );
@@ -100,9 +111,20 @@ fn moving_a_gain_slider_changes_the_running_gains_without_a_reset() {
     h.run_steps(2);
     let sim = h.state().run().sim();
     assert!(
-        sim.gains().iter().all(|g| (g.alpha1 - 0.8).abs() < 1e-9),
+        sim.laws()
+            .iter()
+            .map(paper)
+            .collect::<Vec<_>>()
+            .iter()
+            .all(|g| (g.alpha1 - 0.8).abs() < 1e-9),
         "{:?}",
-        sim.gains().iter().map(|g| g.alpha1).collect::<Vec<_>>()
+        sim.laws()
+            .iter()
+            .map(paper)
+            .collect::<Vec<_>>()
+            .iter()
+            .map(|g| g.alpha1)
+            .collect::<Vec<_>>()
     );
     assert_eq!(sim.step_index(), steps, "the run was not reset");
     h.get_by_label_contains("(17) α1 > ½ (α1 = 0.800): holds");
@@ -111,10 +133,24 @@ fn moving_a_gain_slider_changes_the_running_gains_without_a_reset() {
     h.run_steps(2);
     h.get_by_role_and_label(egui::Role::Button, "F2").click();
     h.run_steps(2);
-    let before = h.state().run().sim().gains().to_vec();
+    let before = h
+        .state()
+        .run()
+        .sim()
+        .laws()
+        .iter()
+        .map(paper)
+        .collect::<Vec<_>>();
     slider(&h, "k_s x").set_value_accesskit(20.0);
     h.run_steps(2);
-    let after = h.state().run().sim().gains();
+    let after = h
+        .state()
+        .run()
+        .sim()
+        .laws()
+        .iter()
+        .map(paper)
+        .collect::<Vec<_>>();
     assert!(
         (after[1].ks_plus_identity[0] - 21.0).abs() < 1e-9,
         "F2's k_s x + 1 = {}",
@@ -333,7 +369,7 @@ fn frames_and_tab_clicks_never_start_scrubbing_or_touch_the_gains() {
     // While playing, frames and clicks elsewhere leave the history slider alone (no rounding of
     // the present into a "scrub"), and showing the sliders never rewrites gains with many decimals.
     let mut s = containment::sim::presets::get("paper").expect("preset");
-    s.controller.gains.alpha1 = 0.123_456_789;
+    s.controller.paper_gains_mut().unwrap().alpha1 = 0.123_456_789;
     let app = ContainmentApp::from_scenario(s).expect("valid");
     let mut h = Harness::builder()
         .with_size(egui::vec2(1400.0, 1000.0))
@@ -353,7 +389,10 @@ fn frames_and_tab_clicks_never_start_scrubbing_or_touch_the_gains() {
         h.state()
             .run()
             .sim()
-            .gains()
+            .laws()
+            .iter()
+            .map(paper)
+            .collect::<Vec<_>>()
             .iter()
             .all(|g| g.alpha1 == 0.123_456_789)
     );
@@ -376,6 +415,7 @@ fn a_thousand_followers_keep_frames_bounded() {
                 model: ModelSpec::DoubleIntegrator { mass: 30.0 },
                 q0: vec![2.0 * a.cos(), 2.0 * a.sin(), 0.0],
                 qd0: None,
+                controller: None,
                 gains: GainOverride::default(),
             }
         })

@@ -98,7 +98,16 @@ fn check_json_has_the_contract_fields() {
     assert_eq!(v["lb_eigenvalues"].as_array().unwrap().len(), 5);
     assert_eq!(v["equilibrium_weights"].as_array().unwrap().len(), 5);
     assert_eq!(v["equilibrium_weights"][0].as_array().unwrap().len(), 4);
-    assert_eq!(v["gain_conditions"][0]["alpha1_ok"], false);
+    let g = &v["gain_conditions"][0];
+    assert_eq!(g["law"], "paper");
+    let alpha1 = g["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "(17) α1 > ½")
+        .expect("the paper's law states (17)");
+    assert_eq!(alpha1["holds"], false);
+    assert_eq!(alpha1["value"], 0.2);
     assert!(v["errors"].as_array().unwrap().is_empty());
     assert!(!v["warnings"].as_array().unwrap().is_empty());
 }
@@ -189,4 +198,123 @@ fn presets_and_export() {
             .unwrap()
             .success()
     );
+}
+
+/// `run --set` changes a field (the digest moves) and `compare` writes the table, per-variant files
+/// and overlays, with the paper's law first and its digest equal to `run`'s.
+#[test]
+fn set_and_compare_write_what_they_promise() {
+    let dir = tmp("compare");
+    let st = bin()
+        .args(["compare", "paper-vs-baselines", "--t-end", "2", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 5, "{csv}");
+    assert!(lines[0].starts_with(
+        "name,law,completed,containment_time_secs,final_e1_norm,mean_e1_norm_last_10s"
+    ));
+    assert!(lines[1].starts_with("paper,paper,true"));
+    for f in [
+        "comparison.json",
+        "compare_e1.svg",
+        "compare_hull_distance.svg",
+        "pd/trajectory.csv",
+        "sliding_mode/summary.json",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let run_dir = tmp("compare-run");
+    let st = bin()
+        .args(["run", "paper", "--t-end", "2", "--out"])
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
+            .unwrap();
+    let digest = summary["state_digest"].as_str().unwrap();
+    assert!(
+        lines[1].ends_with(digest),
+        "the paper variant's digest equals `run paper`'s ({digest})"
+    );
+    let st = bin()
+        .args([
+            "run",
+            "paper",
+            "--t-end",
+            "2",
+            "--set",
+            "controller.gains.alpha1=0.7",
+            "--out",
+        ])
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_ne!(summary["state_digest"].as_str().unwrap(), digest);
+}
+
+/// A bad `--set` or `--variant` exits 2 naming the field or the law kind, and writes nothing.
+#[test]
+fn bad_overrides_exit_2_naming_the_field() {
+    for (args, needle) in [
+        (
+            vec!["run", "paper", "--set", "controller.gains.alpha9=1"],
+            "alpha9",
+        ),
+        (
+            vec!["run", "paper", "--set", "controller.gains.alpha1=[1,2]"],
+            "alpha1",
+        ),
+        (
+            vec!["check", "paper", "--set", "followers[7].q0=[0,0,0,0,0,0]"],
+            "followers[7]",
+        ),
+        (
+            vec!["compare", "paper", "--variant", "x: controller.kind=lqr"],
+            "lqr",
+        ),
+        (
+            vec![
+                "compare",
+                "paper",
+                "--variant",
+                "x: controller={kind=\"pd\", gains={k_p=1}}",
+            ],
+            "k_d",
+        ),
+        (
+            vec!["compare", "paper", "--variant", "a:", "--variant", "a:"],
+            "named",
+        ),
+        (vec!["compare", "paper"], "no variants"),
+    ] {
+        let dir = tmp("bad-set").join("out");
+        let mut cmd = bin();
+        cmd.args(&args);
+        if args[0] != "check" {
+            cmd.arg("--out").arg(&dir);
+        }
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr lacks {needle:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!dir.join("comparison.csv").exists());
+    }
 }

@@ -1,7 +1,9 @@
 //! The controller of eqs. (8)–(9): one-hop, model-free, and equal to the paper's stacked form.
 
-use containment::sim::controller::{self, ControllerSignals, FollowerGains, NetworkState, sgn};
+use containment::sim::controller::{self, ControllerSignals, NetworkState};
 use containment::sim::graph::Topology;
+use containment::sim::laws::paper::{Nu0Policy, PaperLaw};
+use containment::sim::laws::{Law, sgn};
 use nalgebra::{DMatrix, DVector};
 
 /// A path F0–F1–…–F7 with leader L0 → F0 and L1 → F7, m = 2.
@@ -10,14 +12,15 @@ fn path() -> Topology {
     Topology::new(2, 8, &fe, &[(0, 0, 1.0), (1, 7, 2.0)])
 }
 
-fn gains(n: usize) -> Vec<FollowerGains> {
+fn gains(n: usize) -> Vec<PaperLaw> {
     (0..n)
         .map(|i| {
-            FollowerGains::new(
+            PaperLaw::new(
                 &[3.0 + i as f64, 0.5, 0.5, 2.0],
                 &[0.7, 0.3 + 0.1 * i as f64],
                 0.4,
                 0.9,
+                Nu0Policy::Zero,
             )
         })
         .collect()
@@ -46,17 +49,20 @@ fn state() -> State {
     }
 }
 
-fn eval(t: &Topology, g: &[FollowerGains], s: &State) -> ControllerSignals {
-    let mut out = ControllerSignals::new(8, 2);
+fn eval(t: &Topology, g: &[PaperLaw], s: &State) -> ControllerSignals {
+    let laws: Vec<Law> = g.iter().cloned().map(Law::Paper).collect();
+    let mut out = ControllerSignals::new(8, 2, controller::message_stride(&laws, 2), 16);
+    let offsets: Vec<usize> = (0..=8).map(|i| 2 * i).collect();
     let x = NetworkState {
         dim: 2,
         q: &s.q,
         qd: &s.qd,
-        nu: &s.nu,
+        z: &s.nu,
+        z_offsets: &offsets,
         leader_q: &s.lq,
         leader_qd: &s.lqd,
     };
-    controller::evaluate(t, g, &x, &mut out);
+    controller::evaluate(t, &laws, &x, &mut out);
     out
 }
 
@@ -79,8 +85,8 @@ fn controller_is_one_hop() {
             "τ_F0 changed when F{far} (≥ 3 hops away) moved"
         );
         assert_eq!(
-            out.nu_dot[0..2],
-            base.nu_dot[0..2],
+            out.z_dot[0..2],
+            base.z_dot[0..2],
             "ν̇_F0 changed when F{far} moved"
         );
     }
@@ -130,9 +136,11 @@ fn controller_matches_stacked_form() {
             .all(|(x, y)| (x - y).abs() <= 1e-10 * (1.0 + y.abs()))
     };
     assert!(close(&out.e1, &e1));
-    assert!(close(&out.e2, &e2));
+    // The transmitted s_i = (k_s,i + I) e2_i (the first m numbers of each paper message).
+    let s_sent: Vec<f64> = (0..n).flat_map(|i| out.message(i)[..m].to_vec()).collect();
+    assert!(close(&s_sent, &(&k * &e2)), "s differs from (K_s + I) E2");
     assert!(close(&out.tau, &tau), "τ differs from the stacked form");
-    assert!(close(&out.nu_dot, &nud), "ν̇ differs from the stacked form");
+    assert!(close(&out.z_dot, &nud), "ν̇ differs from the stacked form");
 }
 
 /// Sgn(0) = 0 (model-notes §2), so a follower at rest on its equilibrium gets no sign kick.
@@ -144,15 +152,30 @@ fn sign_of_zero_is_zero() {
     assert_eq!(sgn(-2.0), -1.0);
 }
 
-/// Model-free: the controller module's source never names a model or the disturbance.
+/// Model-free: neither the controller's rounds nor any law's source names a model or the disturbance.
 #[test]
 fn controller_source_reads_no_model() {
-    let src = include_str!("../src/sim/controller.rs");
+    for src in [
+        include_str!("../src/sim/controller.rs"),
+        include_str!("../src/sim/laws/mod.rs"),
+        include_str!("../src/sim/laws/paper.rs"),
+        include_str!("../src/sim/laws/pd.rs"),
+        include_str!("../src/sim/laws/sliding_mode.rs"),
+    ] {
+        check_source(src);
+    }
+}
+
+fn check_source(src: &str) {
     let code: String = src
         .lines()
         .filter(|l| !l.trim_start().starts_with("//"))
         .collect::<Vec<_>>()
-        .join("\n");
+        .join("\n")
+        // Drop string literals (the laws' guarantee texts talk about the disturbance).
+        .split('"')
+        .step_by(2)
+        .collect();
     for forbidden in [
         "models",
         "Model",
@@ -163,7 +186,7 @@ fn controller_source_reads_no_model() {
     ] {
         assert!(
             !code.contains(forbidden),
-            "controller.rs mentions {forbidden}"
+            "a controller source mentions {forbidden}"
         );
     }
 }

@@ -29,6 +29,15 @@ struct Golden {
 // CONTAINMENT_REMINT is set); paste it over this one and say in the commit message why the numbers moved.
 // The web E2E (scripts/e2e-web.sh) does not read this table: it compares wasm against native at test time.
 const GOLDEN: &[Golden] = &[
+    // Run alone, the comparison preset is the paper scenario itself (its variants are for `compare`).
+    Golden {
+        name: "paper-vs-baselines",
+        secs: None,
+        steps: 60000,
+        state_digest: "5d41dadf42de2ea2",
+        csv_fnv1a: "dc370c55358ad241",
+        csv_bytes: 18435823,
+    },
     Golden {
         name: "paper",
         secs: None,

@@ -99,6 +99,7 @@ fn same_seed_gives_identical_results() {
 /// A network big enough to be split over threads gives the same bits on 1, 2 and 3 threads, and
 /// the same bits as the single-threaded evaluation of the controller it is built from.
 #[test]
+#[cfg(feature = "parallel")]
 fn thread_count_does_not_change_the_bits() {
     for model in [
         presets::SwarmModel::Auv,
@@ -135,6 +136,20 @@ fn thread_count_does_not_change_the_bits() {
     }
 }
 
+fn paper_law(gains: GainSpec) -> containment::sim::laws::LawSpec {
+    containment::sim::laws::LawSpec::Paper(containment::sim::scenario::PaperSpec {
+        nu0: Nu0Policy::Zero,
+        gains,
+    })
+}
+
+fn paper_gains(sim: &Simulation, i: usize) -> &containment::sim::laws::paper::PaperLaw {
+    match &sim.laws()[i] {
+        containment::sim::laws::Law::Paper(p) => p,
+        other => panic!("follower {i} runs {}", other.kind()),
+    }
+}
+
 /// Changing gains between steps keeps the state and ν, and the new gains act from the next step.
 #[test]
 fn live_gain_change_keeps_state() {
@@ -147,18 +162,22 @@ fn live_gain_change_keeps_state() {
     let mut g = GainSpec::paper();
     g.alpha1 = 0.7;
     g.k_s = MatrixSpec::Scalar(42.0);
-    sim.set_gains(Some(2), g).unwrap();
+    sim.set_law(Some(2), paper_law(g)).unwrap();
     assert_eq!(sim.state(), &before[..]);
     assert_eq!(sim.time_secs(), t);
-    assert_eq!(sim.gains()[2].alpha1, 0.7);
-    assert_eq!(sim.gains()[1].alpha1, 0.2);
-    assert_eq!(sim.scenario().followers[2].gains.alpha1, Some(0.7));
+    assert_eq!(paper_gains(&sim, 2).alpha1, 0.7);
+    assert_eq!(paper_gains(&sim, 1).alpha1, 0.2);
+    let own = sim.scenario().followers[2].controller.as_ref();
+    assert_eq!(
+        own.and_then(|c| c.as_paper()).map(|p| p.gains.alpha1),
+        Some(0.7)
+    );
     // Invalid gains are refused and change nothing.
     let mut bad = GainSpec::paper();
     bad.alpha2 = -1.0;
-    let err = sim.set_gains(None, bad).unwrap_err();
+    let err = sim.set_law(None, paper_law(bad)).unwrap_err();
     assert!(err.errors[0].field.contains("alpha2"));
-    assert_eq!(sim.gains()[0].alpha2, 0.1);
+    assert_eq!(paper_gains(&sim, 0).alpha2, 0.1);
 }
 
 /// An edge edit that breaks Assumption 5 is refused naming the follower; a valid one applies,
@@ -192,7 +211,7 @@ fn live_topology_edit_is_checked() {
 #[test]
 fn nu0_zero_torque_gives_zero_initial_torque() {
     let mut s = presets::paper();
-    s.controller.nu0 = Nu0Policy::ZeroTorque;
+    s.controller.as_paper_mut().unwrap().nu0 = Nu0Policy::ZeroTorque;
     let mut sim = Simulation::new(&s).unwrap();
     assert!(sim.controller_signals().tau.iter().all(|t| t.abs() < 1e-9));
     let mut sim = Simulation::new(&presets::paper()).unwrap();
@@ -265,9 +284,11 @@ fn auv_pitch_singularity_stops_the_run() {
         SimError::Model {
             source: ModelError::PitchSingularity { pitch_deg },
             follower,
+            index,
             t_secs,
         } => {
             assert_eq!(follower, "F2");
+            assert_eq!(index, 1);
             assert!(pitch_deg > 85.0 && pitch_deg < 86.0, "{pitch_deg}");
             assert!(t_secs < 0.1);
         }

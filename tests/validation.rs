@@ -80,7 +80,7 @@ fn dimension_mismatches_are_errors() {
     s.followers[0].qd0 = Some(vec![1.0]);
     expect_error(&s, "followers[0].qd0", "has 1 entries");
     let mut s = demo();
-    s.controller.gains.k_s = MatrixSpec::Diagonal(vec![1.0, 2.0, 3.0]);
+    s.controller.paper_gains_mut().unwrap().k_s = MatrixSpec::Diagonal(vec![1.0, 2.0, 3.0]);
     expect_error(&s, "controller.gains.k_s", "shape");
     let mut s = demo();
     s.followers[2].model = ModelSpec::Auv {
@@ -101,23 +101,25 @@ fn dimension_mismatches_are_errors() {
 #[test]
 fn bad_gains_are_errors() {
     let mut s = demo();
-    s.controller.gains.k_s = MatrixSpec::Full(vec![vec![1.0, 5.0], vec![5.0, 1.0]]);
+    s.controller.paper_gains_mut().unwrap().k_s =
+        MatrixSpec::Full(vec![vec![1.0, 5.0], vec![5.0, 1.0]]);
     expect_error(&s, "controller.gains.k_s", "not positive definite");
     let mut s = demo();
-    s.controller.gains.k_s = MatrixSpec::Scalar(f64::NAN);
+    s.controller.paper_gains_mut().unwrap().k_s = MatrixSpec::Scalar(f64::NAN);
     expect_error(&s, "controller.gains.k_s", "non-finite");
     let mut s = demo();
-    s.controller.gains.chi = MatrixSpec::Diagonal(vec![1.0, -1.0]);
+    s.controller.paper_gains_mut().unwrap().chi = MatrixSpec::Diagonal(vec![1.0, -1.0]);
     expect_error(&s, "controller.gains.chi", "not positive");
     let mut s = demo();
-    s.controller.gains.chi = MatrixSpec::Full(vec![vec![1.0, 0.5], vec![0.5, 1.0]]);
+    s.controller.paper_gains_mut().unwrap().chi =
+        MatrixSpec::Full(vec![vec![1.0, 0.5], vec![0.5, 1.0]]);
     expect_error(&s, "controller.gains.chi", "diagonal");
     for a in [0.0, -0.5, f64::NAN] {
         let mut s = demo();
-        s.controller.gains.alpha1 = a;
+        s.controller.paper_gains_mut().unwrap().alpha1 = a;
         expect_error(&s, "controller.gains.alpha1", "must be positive");
         let mut s = demo();
-        s.followers[3].gains.alpha2 = Some(a);
+        s.followers[3].gains.set("alpha2", a);
         expect_error(&s, "followers[3].gains.alpha2", "must be positive");
     }
 }
@@ -265,17 +267,18 @@ fn preset_files_match_the_registry() {
 fn huge_finite_numbers_are_errors_not_overflows() {
     use containment::sim::scenario::MotionSpec;
     let mut s = demo();
-    s.controller.gains.alpha1 = 1e308; // τ(0) was −inf
+    s.controller.paper_gains_mut().unwrap().alpha1 = 1e308; // τ(0) was −inf
     expect_error(&s, "controller.gains.alpha1", "between");
     let mut s = demo();
-    s.controller.gains.k_s = MatrixSpec::Scalar(1e308); // λ_min(k_s) was inf in check
+    s.controller.paper_gains_mut().unwrap().k_s = MatrixSpec::Scalar(1e308); // λ_min(k_s) was inf in check
     expect_error(&s, "controller.gains.k_s", "beyond");
     let mut s = demo();
     // Positive definite in exact arithmetic (skew part ±1e300) but τ overflowed at t = 0.
-    s.controller.gains.k_s = MatrixSpec::Full(vec![vec![1.0, 1e300], vec![-1e300, 1.0]]);
+    s.controller.paper_gains_mut().unwrap().k_s =
+        MatrixSpec::Full(vec![vec![1.0, 1e300], vec![-1e300, 1.0]]);
     expect_error(&s, "controller.gains.k_s", "beyond");
     let mut s = demo();
-    s.controller.gains.chi = MatrixSpec::Scalar(1e308);
+    s.controller.paper_gains_mut().unwrap().chi = MatrixSpec::Scalar(1e308);
     expect_error(&s, "controller.gains.chi", "outside");
     let mut s = demo();
     s.followers[0].q0 = vec![1e308, -1e308]; // e1 was inf
@@ -314,10 +317,10 @@ fn huge_edge_weights_are_errors() {
 #[test]
 fn tiny_gains_and_weights_are_errors() {
     let mut s = demo();
-    s.controller.gains.k_s = MatrixSpec::Scalar(1e-308);
+    s.controller.paper_gains_mut().unwrap().k_s = MatrixSpec::Scalar(1e-308);
     expect_error(&s, "controller.gains.k_s", "nearly singular");
     let mut s = demo();
-    s.controller.gains.alpha2 = 1e-308;
+    s.controller.paper_gains_mut().unwrap().alpha2 = 1e-308;
     expect_error(&s, "controller.gains.alpha2", "between");
     let mut s = demo();
     s.edges[0].weight = 1e-308;
@@ -337,7 +340,7 @@ fn accepted_extremes_give_a_finite_check_report() {
     ] {
         let mut s = demo();
         s.edges.iter_mut().for_each(|e| e.weight = w);
-        s.controller.gains.k_s = MatrixSpec::Scalar(ks);
+        s.controller.paper_gains_mut().unwrap().k_s = MatrixSpec::Scalar(ks);
         let r = check(&s);
         assert!(r.valid, "{:?}", r.errors);
         assert!(r.lb_eigenvalues.iter().all(|v| v.is_finite() && *v > 0.0));
@@ -350,7 +353,9 @@ fn accepted_extremes_give_a_finite_check_report() {
         assert!(
             r.gain_conditions
                 .iter()
-                .all(|g| g.k_s_min_eig.is_finite() && g.k_s_min_eig > 0.0)
+                .flat_map(|g| &g.guarantee.conditions)
+                .filter(|c| c.name == "k_s positive definite")
+                .all(|c| c.value.is_some_and(|v| v.is_finite() && v > 0.0) && c.holds == Some(true))
         );
     }
 }

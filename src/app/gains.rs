@@ -1,78 +1,35 @@
-//! The live gain panel: sliders for k_s (diagonal), χ (diagonal), α1 and α2, for all followers
-//! or one, applied with `Simulation::set_gains` between steps (the run keeps going), and
-//! Theorem 1's sufficient conditions (17)–(18) beside them, shown but never enforced.
+//! The live law panel: which control law, and sliders for its gains (every diagonal entry of a
+//! matrix gain, every scalar), for all followers or one, applied with `Simulation::set_law`
+//! between steps (the run keeps going); beside them what the law guarantees (Theorem 1's
+//! sufficient conditions (17)–(18) for the paper's law), shown but never enforced. The panel knows
+//! no law by name: it edits the law's gain table.
 
 use super::theme;
 use crate::sim::Run;
-use crate::sim::controller::FollowerGains;
+use crate::sim::laws::{self, LawSpec};
 use crate::sim::metrics;
-use crate::sim::scenario::{GainSpec, MatrixSpec};
+use crate::sim::scenario::MatrixSpec;
 use egui::{RichText, SliderClamping};
-
-/// Theorem 1's conditions for one gain set.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Conditions {
-    /// (17): α1 > 1/2.
-    pub alpha1_ok: bool,
-    /// (17): α2 > 1/2.
-    pub alpha2_ok: bool,
-    /// λ_min of the symmetric part of k_s (> 0: positive definite).
-    pub k_s_min_eig: f64,
-    /// λ_min(χ).
-    pub chi_min: f64,
-    /// α2 (for (18)'s text).
-    pub alpha2: f64,
-}
-
-impl Conditions {
-    /// Evaluate for the controller's form of the gains (cheap: m ≤ 6).
-    pub fn of(g: &FollowerGains) -> Self {
-        let m = g.chi.len();
-        let k = g.k_s();
-        let sym = nalgebra::DMatrix::from_fn(m, m, |a, b| {
-            0.5 * (k.get(a * m + b).copied().unwrap_or(0.0)
-                + k.get(b * m + a).copied().unwrap_or(0.0))
-        });
-        let k_min = if m == 0 {
-            f64::NAN
-        } else {
-            sym.symmetric_eigenvalues()
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min)
-        };
-        Self {
-            alpha1_ok: g.alpha1 > 0.5,
-            alpha2_ok: g.alpha2 > 0.5,
-            k_s_min_eig: k_min,
-            chi_min: g.chi.iter().copied().fold(f64::INFINITY, f64::min),
-            alpha2: g.alpha2,
-        }
-    }
-
-    /// Both parts of (17) hold.
-    pub fn holds_17(&self) -> bool {
-        self.alpha1_ok && self.alpha2_ok
-    }
-
-    /// What (18) needs (not decidable from the scenario: Δa, Δb bound the unknown N_d and Ṅ_d).
-    pub fn text_18(&self) -> String {
-        format!(
-            "(18) needs ‖Δa‖∞ + ‖Δb‖∞ / α2 < λ_min(chi), i.e. ‖Δa‖∞ + ‖Δb‖∞/{:.3} < {:.4}",
-            self.alpha2, self.chi_min
-        )
-    }
-}
 
 /// Which followers the sliders act on.
 pub type Target = Option<usize>;
 
-/// The effective gains of the target (the defaults for "all").
-pub fn target_spec(run: &Run, target: Target) -> Option<GainSpec> {
+/// The law the target runs (the scenario's default for "all").
+pub fn target_spec(run: &Run, target: Target) -> Option<LawSpec> {
     let s = run.sim().scenario();
     match target {
-        None => Some(s.controller.gains.clone()),
-        Some(i) => s.follower_gains(i),
+        None => Some(s.controller.clone()),
+        Some(i) => s.follower_law(i)?.ok(),
+    }
+}
+
+/// How a gain's name reads on a slider.
+fn label(name: &str) -> &str {
+    match name {
+        "alpha1" => "α1",
+        "alpha2" => "α2",
+        "beta" => "β",
+        other => other,
     }
 }
 
@@ -167,7 +124,7 @@ pub fn gains_ui(
             .scenario()
             .followers
             .iter()
-            .any(|f| !f.gains.is_empty())
+            .any(|f| !f.gains.is_empty() || f.controller.is_some())
     {
         ui.label(
             RichText::new("Editing all followers replaces their individual gains.")
@@ -180,16 +137,23 @@ pub fn gains_ui(
         ui.label("no such follower");
         return out;
     };
-    let (Some(ks_dense), Some(mut chi)) = (spec.k_s.to_dense(m), spec.chi.to_diagonal(m)) else {
-        ui.colored_label(
-            theme::error_text(dark),
-            "these gains do not have the scenario's shape; open a valid scenario",
-        );
-        return out;
-    };
-    let mut ks: Vec<f64> = (0..m).map(|k| ks_dense[k * m + k]).collect();
-    let (mut a1, mut a2) = (spec.alpha1, spec.alpha2);
-    let mut changed = false;
+    let mut new_spec = None;
+    ui.horizontal(|ui| {
+        ui.label("Law");
+        let mut kind = spec.kind();
+        egui::ComboBox::from_id_salt("law_kind")
+            .selected_text(kind)
+            .show_ui(ui, |ui| {
+                for k in laws::KINDS {
+                    ui.selectable_value(&mut kind, k, *k);
+                }
+            })
+            .response
+            .accessible_name("control law");
+        if kind != spec.kind() {
+            new_spec = LawSpec::default_of(kind, m);
+        }
+    });
 
     let slider = |ui: &mut egui::Ui,
                   v: &mut f64,
@@ -204,51 +168,57 @@ pub fn gains_ui(
         )
         .changed()
     };
-    egui::CollapsingHeader::new(RichText::new("k_s (diagonal)").strong())
-        .id_salt("ks_header")
-        .default_open(true)
-        .show(ui, |ui| {
-            for (k, v) in ks.iter_mut().enumerate() {
-                changed |= slider(
-                    ui,
-                    v,
-                    0.01..=1000.0,
-                    format!("k_s {}", coords.get(k).copied().unwrap_or("?")),
+    let mut edits = toml::Table::new();
+    for (name, value) in spec.gains_table() {
+        let range = spec.gain_range(&name);
+        if spec.gain_is_matrix(&name) {
+            let Some(matrix) = value.try_into::<MatrixSpec>().ok() else {
+                continue;
+            };
+            let Some(dense) = matrix.to_dense(m) else {
+                ui.colored_label(
+                    theme::error_text(dark),
+                    format!("{name} does not have the scenario's shape; open a valid scenario"),
                 );
+                continue;
+            };
+            let mut diag: Vec<f64> = (0..m).map(|k| dense[k * m + k]).collect();
+            let mut changed = false;
+            egui::CollapsingHeader::new(
+                RichText::new(format!("{} (diagonal)", label(&name))).strong(),
+            )
+            .id_salt(format!("{name}_header"))
+            .default_open(true)
+            .show(ui, |ui| {
+                for (k, v) in diag.iter_mut().enumerate() {
+                    let coord = coords.get(k).copied().unwrap_or("?");
+                    changed |= slider(ui, v, range.clone(), format!("{} {coord}", label(&name)));
+                }
+            });
+            if changed && let Ok(v) = toml::Value::try_from(with_diagonal(&matrix, &diag, m)) {
+                edits.insert(name, v);
             }
-        });
-    egui::CollapsingHeader::new(RichText::new("chi (diagonal)").strong())
-        .id_salt("chi_header")
-        .default_open(true)
-        .show(ui, |ui| {
-            for (k, v) in chi.iter_mut().enumerate() {
-                changed |= slider(
-                    ui,
-                    v,
-                    0.001..=500.0,
-                    format!("chi {}", coords.get(k).copied().unwrap_or("?")),
-                );
-            }
-        });
-    ui.label(RichText::new("α1, α2").strong());
-    changed |= slider(ui, &mut a1, 0.01..=10.0, "α1".to_owned());
-    changed |= slider(ui, &mut a2, 0.01..=10.0, "α2".to_owned());
-
-    if changed {
-        let new = GainSpec {
-            k_s: with_diagonal(&spec.k_s, &ks, m),
-            chi: MatrixSpec::Diagonal(chi),
-            alpha1: a1,
-            alpha2: a2,
-        };
-        match run.sim_mut().set_gains(*target, new) {
+        } else if let Some(mut x) = value.as_float().or(value.as_integer().map(|i| i as f64))
+            && slider(ui, &mut x, range, label(&name).to_owned())
+        {
+            edits.insert(name, toml::Value::Float(x));
+        }
+    }
+    if !edits.is_empty() {
+        match spec.with_gains(&edits) {
+            Ok(s) => new_spec = Some(s),
+            Err(e) => *last_error = Some(format!("gains not applied: {e}")),
+        }
+    }
+    if let Some(new) = new_spec {
+        match run.sim_mut().set_law(*target, new) {
             Ok(()) => {
                 out.applied = true;
                 *last_error = None;
                 run.refresh_latest();
             }
             Err(report) => {
-                let text = theme::plain(&format!("gains not applied:\n{report}"));
+                let text = theme::plain(&format!("law not applied:\n{report}"));
                 *last_error = Some(text.clone());
                 out.error = Some(text);
             }
@@ -259,12 +229,17 @@ pub fn gains_ui(
     }
 
     ui.add_space(4.0);
-    ui.label(RichText::new("Theorem 1 (sufficient conditions)").strong());
     let shown = target.unwrap_or(0);
-    let Some(g) = run.sim().gains().get(shown) else {
+    let Some(law) = run.sim().laws().get(shown) else {
         return out;
     };
-    let c = Conditions::of(g);
+    let g = law.guarantee();
+    let heading = if g.law == "paper" {
+        "Theorem 1 (sufficient conditions)".to_owned()
+    } else {
+        format!("What {} guarantees", g.law)
+    };
+    ui.label(RichText::new(heading).strong());
     let who = target
         .and_then(|i| {
             run.sim()
@@ -275,46 +250,30 @@ pub fn gains_ui(
         })
         .unwrap_or_else(|| "all followers".to_owned());
     ui.label(RichText::new(format!("for {who}")).small().weak());
-    let verdict = |ui: &mut egui::Ui, ok: bool, text: String| {
-        let word = if ok { "holds" } else { "fails" };
-        ui.colored_label(theme::verdict(Some(ok), dark), format!("● {text} {word}"));
-    };
-    verdict(
-        ui,
-        c.alpha1_ok,
-        format!("(17) α1 > ½ (α1 = {:.3}):", g.alpha1),
-    );
-    verdict(
-        ui,
-        c.alpha2_ok,
-        format!("(17) α2 > ½ (α2 = {:.3}):", g.alpha2),
-    );
-    verdict(
-        ui,
-        c.k_s_min_eig > 0.0,
-        format!("k_s positive definite (λ_min = {:.4}):", c.k_s_min_eig),
-    );
-    verdict(
-        ui,
-        c.chi_min > 0.0,
-        format!("chi positive definite (λ_min = {:.4}):", c.chi_min),
-    );
-    ui.colored_label(theme::verdict(None, dark), format!("○ {} (not decidable here)", c.text_18()))
-        .on_hover_text("Δa and Δb bound N_d and its time derivative, which depend on the unknown model and disturbance, so (18) cannot be checked from the scenario.");
-    if !c.holds_17() {
-        ui.label(
-            RichText::new("(17) is sufficient, not necessary: the paper's own gains (α1 = 0.2, α2 = 0.1) break it and still converge.")
-                .small()
-                .weak(),
-        );
+    for c in &g.conditions {
+        match c.holds {
+            Some(ok) => {
+                let word = if ok { "holds" } else { "fails" };
+                ui.colored_label(
+                    theme::verdict(Some(ok), dark),
+                    format!("● {} ({}): {word}", c.name, c.detail),
+                );
+            }
+            None => {
+                ui.colored_label(
+                    theme::verdict(None, dark),
+                    format!("○ {} {} (not decidable here)", c.name, c.detail),
+                );
+            }
+        }
     }
+    ui.label(RichText::new(&g.summary).small().weak());
     if target.is_none() && nf > 1 {
         let failing = run
             .sim()
-            .gains()
+            .laws()
             .iter()
-            // (17) is about α only: no eigenvalue solve per follower per frame.
-            .filter(|g| !(g.alpha1 > 0.5 && g.alpha2 > 0.5))
+            .filter(|l| matches!(l, laws::Law::Paper(p) if !(p.alpha1 > 0.5 && p.alpha2 > 0.5)))
             .count();
         if failing > 0 {
             ui.label(RichText::new(format!("{failing} of {nf} followers break (17)")).small());
@@ -326,17 +285,6 @@ pub fn gains_ui(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn paper_gains_break_17_but_are_positive_definite() {
-        // The paper's α1 = 0.2, α2 = 0.1 fail (17); its k_s and χ are positive definite.
-        let g = FollowerGains::new(&[150.0, 0.0, 0.0, 150.0], &[50.0, 50.0], 0.2, 0.1);
-        let c = Conditions::of(&g);
-        assert!(!c.alpha1_ok && !c.alpha2_ok && !c.holds_17());
-        assert!((c.k_s_min_eig - 150.0).abs() < 1e-9);
-        assert_eq!(c.chi_min, 50.0);
-        assert!(c.text_18().starts_with("(18)"));
-    }
 
     #[test]
     fn editing_the_diagonal_keeps_a_full_matrix_full() {

@@ -1,6 +1,7 @@
 //! The headless command line: `run`, `check`, `presets`, `export`. Writes trajectory.csv,
 //! summary.json and the paper's figures as SVG. Exit codes: 0 ok, 2 invalid input, 3 diverged.
 
+pub mod compare;
 pub mod figures;
 
 use crate::export;
@@ -47,6 +48,29 @@ pub enum Command {
         /// Override the disturbance seed.
         #[arg(long)]
         seed: Option<u64>,
+        /// Change a field: PATH=VALUE over the scenario's field names, e.g.
+        /// `controller.gains.alpha1=0.7`, `followers[2].gains.k_s=[100,100,100,1,5,70]`,
+        /// `controller={kind="pd", gains={k_p=150, k_d=150}}` (repeatable, applied in order).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run variants of a scenario side by side (same seed, initial states, leaders and disturbance)
+    /// and write comparison.csv/.json, each variant's trajectory.csv and overlay SVGs into --out.
+    Compare {
+        /// A preset name or a scenario file; its [[variants]] are used when no --variant is given.
+        scenario: String,
+        /// A variant: 'NAME: PATH=VALUE, PATH=VALUE' (repeatable; 'NAME:' alone is the scenario itself).
+        #[arg(long = "variant", value_name = "NAME: PATH=VALUE, ...")]
+        variant: Vec<String>,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Override integration.t_end_secs [s] for every variant.
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Change a field of the base scenario before the variants apply theirs (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
     },
     /// Validate a scenario and print L_B's eigenvalues, Lemma 1's weights and the gain conditions.
     Check {
@@ -55,6 +79,9 @@ pub enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+        /// Change a field first: PATH=VALUE (repeatable, as for `run`).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
     },
     /// List the built-in presets.
     Presets,
@@ -151,8 +178,12 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
             })?;
             emit(&if json { s.to_json() } else { s.to_toml() })
         }
-        Command::Check { scenario, json } => {
-            let s = load_scenario(&scenario).map_err(invalid)?;
+        Command::Check {
+            scenario,
+            json,
+            set,
+        } => {
+            let s = with_overrides(load_scenario(&scenario).map_err(invalid)?, &set)?;
             let report = check::check(&s);
             if json {
                 emit(&format!(
@@ -179,8 +210,9 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
             t_end,
             dt,
             seed,
+            set,
         } => {
-            let mut s = load_scenario(&scenario).map_err(invalid)?;
+            let mut s = with_overrides(load_scenario(&scenario).map_err(invalid)?, &set)?;
             if let Some(t) = t_end {
                 s.integration.t_end_secs = t;
             }
@@ -192,7 +224,39 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
             }
             run(&s, &out)
         }
+        Command::Compare {
+            scenario,
+            variant,
+            out,
+            t_end,
+            set,
+        } => {
+            let mut s = with_overrides(load_scenario(&scenario).map_err(invalid)?, &set)?;
+            if let Some(t) = t_end {
+                s.integration.t_end_secs = t;
+            }
+            let specs = if variant.is_empty() {
+                s.variants.clone()
+            } else {
+                variant
+                    .iter()
+                    .map(|v| crate::sim::scenario::VariantSpec::parse(v))
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(invalid)?
+            };
+            compare::run(&s, &specs, &out)
+        }
     }
+}
+
+/// `s` with the `--set PATH=VALUE` edits applied (exit 2 naming the path on a bad one).
+fn with_overrides(s: Scenario, set: &[String]) -> Result<Scenario, CliError> {
+    let edits = set
+        .iter()
+        .map(|e| crate::sim::overrides::Override::parse(e))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(invalid)?;
+    crate::sim::overrides::apply(&s, &edits).map_err(invalid)
 }
 
 /// The text report of `check`.
@@ -220,19 +284,31 @@ fn check_text(r: &check::CheckReport) -> String {
         let name = r.gain_conditions.get(i).map_or("", |g| g.follower.as_str());
         let _ = writeln!(out, "  {name:<6} [{}]", cells.join(", "));
     }
-    let _ = writeln!(out, "Theorem 1 gain conditions:");
+    let _ = writeln!(
+        out,
+        "Control laws and their conditions (shown, never enforced):"
+    );
+    let mut explained = Vec::new();
     for g in r.gain_conditions.iter().take(50) {
-        let ok = |b: bool| if b { "holds" } else { "FAILS" };
-        let _ = writeln!(
-            out,
-            "  {:<6} (17) α1 = {} > 1/2 {}; α2 = {} > 1/2 {}; (18) {}",
-            g.follower,
-            g.alpha1,
-            ok(g.alpha1_ok),
-            g.alpha2,
-            ok(g.alpha2_ok),
-            g.condition_18
-        );
+        let law = g.guarantee.law;
+        if !explained.contains(&law) {
+            explained.push(law);
+            let _ = writeln!(out, "  {law}: {}", g.guarantee.summary);
+        }
+        let cells: Vec<String> = g
+            .guarantee
+            .conditions
+            .iter()
+            .map(|c| {
+                let h = match c.holds {
+                    Some(true) => "holds",
+                    Some(false) => "FAILS",
+                    None => "not decidable",
+                };
+                format!("{} {h} ({})", c.name, c.detail)
+            })
+            .collect();
+        let _ = writeln!(out, "  {:<6} [{law}] {}", g.follower, cells.join("; "));
     }
     for a in &r.assumptions {
         let h = match a.holds {

@@ -2,6 +2,7 @@
 //! weights, the paper's assumptions, and Theorem 1's sufficient gain conditions (17)–(18).
 //! The conditions are shown, never enforced: the paper's own gains break (17) and still converge.
 
+use super::laws::Guarantee;
 use super::models::Model;
 use super::scenario::{DisturbanceSpec, Scenario};
 use super::validate::{self, Issue};
@@ -10,26 +11,15 @@ use serde::Serialize;
 /// Above this many followers the dense eigen-decomposition of L_B is skipped.
 const EIGEN_LIMIT: usize = 2000;
 
-/// Theorem 1's gain conditions for one follower.
+/// What one follower's law guarantees and the conditions it states (Theorem 1's (17)–(18) for
+/// the paper's law; the baselines say what they do not guarantee).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GainConditions {
     /// Follower name.
     pub follower: String,
-    /// α1.
-    pub alpha1: f64,
-    /// α2.
-    pub alpha2: f64,
-    /// (17): α1 > 1/2.
-    pub alpha1_ok: bool,
-    /// (17): α2 > 1/2.
-    pub alpha2_ok: bool,
-    /// λ_min(χ).
-    pub chi_min: f64,
-    /// λ_min(k_s + k_sᵀ)/2, positive for a positive-definite k_s.
-    pub k_s_min_eig: f64,
-    /// What (18) needs: ‖Δa‖∞ + ‖Δb‖∞ / α2 < λ_min(χ). Δa, Δb bound N_d and Ṅ_d, which depend on
-    /// the unknown disturbance and model, so (18) cannot be checked from the scenario alone.
-    pub condition_18: String,
+    /// The law and its conditions.
+    #[serde(flatten)]
+    pub guarantee: Guarantee,
 }
 
 /// One of the paper's assumptions, as it applies to this scenario.
@@ -56,7 +46,7 @@ pub struct CheckReport {
     pub lb_eigenvalues: Vec<f64>,
     /// Lemma 1 weights W (F rows of L).
     pub equilibrium_weights: Vec<Vec<f64>>,
-    /// Per-follower (17)/(18).
+    /// Per follower: its law, what it guarantees, and the conditions (17)/(18) for the paper's law.
     pub gain_conditions: Vec<GainConditions>,
     /// The paper's Assumptions 1–5.
     pub assumptions: Vec<AssumptionCheck>,
@@ -91,25 +81,14 @@ pub fn check(s: &Scenario) -> CheckReport {
     report.equilibrium_weights = (0..w.nrows())
         .map(|i| w.row(i).iter().copied().collect())
         .collect();
-    let m = c.dim;
-    for (i, g) in c.gains.iter().enumerate() {
-        let k = g.k_s();
-        let sym = nalgebra::DMatrix::from_fn(m, m, |a, b| 0.5 * (k[a * m + b] + k[b * m + a]));
-        let k_min = sym
-            .symmetric_eigenvalues()
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let chi_min = g.chi.iter().copied().fold(f64::INFINITY, f64::min);
+    for (i, law) in c.laws.iter().enumerate() {
         report.gain_conditions.push(GainConditions {
-            follower: s.followers.get(i).map(|f| f.name.clone()).unwrap_or_default(),
-            alpha1: g.alpha1,
-            alpha2: g.alpha2,
-            alpha1_ok: g.alpha1 > 0.5,
-            alpha2_ok: g.alpha2 > 0.5,
-            chi_min,
-            k_s_min_eig: k_min,
-            condition_18: format!("needs ‖Δa‖∞ + ‖Δb‖∞/{:.3} < {chi_min:.4} (bounds on N_d, Ṅ_d: not computable from the scenario)", g.alpha2),
+            follower: s
+                .followers
+                .get(i)
+                .map(|f| f.name.clone())
+                .unwrap_or_default(),
+            guarantee: law.guarantee(),
         });
     }
     report.assumptions = assumptions(s, &c);

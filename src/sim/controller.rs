@@ -1,131 +1,62 @@
-//! The paper's distributed, model-free controller, eqs. (3)–(9).
+//! The controller's two rounds over a range of followers, for whatever law each one runs.
 //!
-//! Evaluation runs in two rounds, mirroring what each follower can know:
-//! 1. from its own state and its neighbours' (leaders' and followers') states, follower i forms
-//!    e1_i (eq. 3), ė1_i and e2_i = ė1_i + α1_i e1_i, then the two vectors it transmits:
-//!    s_i = (k_s,i + I) e2_i and p_i = α2_i s_i + χ_i Sgn(e2_i);
-//! 2. from its own (s_i, p_i, ν_i) and its follower neighbours' (s_j, p_j) it forms
-//!    τ_i = Σ a_ij (s_j − s_i) − b_ii s_i + ν_i (eq. 8) and ν̇_i = Σ a_ij (p_j − p_i) − b_ii p_i (eq. 9).
-//!
-//! Nothing here reads a plant model or the disturbance; `crate::sim::models` is not imported.
+//! Round 1: from its own state and its neighbours' (leaders' and followers') states, follower i
+//! forms e1_i (eq. 3) and ė1_i, and its law says what it transmits. Round 2: from its own message,
+//! its follower neighbours' messages and its internal state z_i, its law forms τ_i and ż_i. The
+//! laws live in [`crate::sim::laws`]; nothing here reads a plant model or the disturbance.
 
 // Index loops over the m coordinates mirror the equations; iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
 
 use super::graph::Topology;
+use super::laws::{Errors, Inbox, Law, agent};
+use std::ops::Range;
 
-/// Gains of one follower in the form the controller uses.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FollowerGains {
-    /// k_s + I, m×m row-major.
-    pub ks_plus_identity: Vec<f64>,
-    /// Diagonal of χ.
-    pub chi: Vec<f64>,
-    /// α1 [1/s].
-    pub alpha1: f64,
-    /// α2 [1/s].
-    pub alpha2: f64,
-    /// Whether k_s is diagonal (a cheaper product).
-    diagonal: bool,
-}
-
-impl FollowerGains {
-    /// From a row-major k_s (m×m), the diagonal of χ and α1, α2 (already validated).
-    pub fn new(k_s: &[f64], chi: &[f64], alpha1: f64, alpha2: f64) -> Self {
-        let m = chi.len();
-        let mut ks_plus_identity = k_s.to_vec();
-        ks_plus_identity.resize(m * m, 0.0);
-        for k in 0..m {
-            ks_plus_identity[k * m + k] += 1.0;
-        }
-        let diagonal = (0..m).all(|r| (0..m).all(|c| r == c || ks_plus_identity[r * m + c] == 0.0));
-        Self {
-            ks_plus_identity,
-            chi: chi.to_vec(),
-            alpha1,
-            alpha2,
-            diagonal,
-        }
-    }
-
-    /// The k_s matrix itself (row-major), i.e. `ks_plus_identity − I`.
-    pub fn k_s(&self) -> Vec<f64> {
-        let m = self.chi.len();
-        let mut k = self.ks_plus_identity.clone();
-        for i in 0..m {
-            k[i * m + i] -= 1.0;
-        }
-        k
-    }
-
-    /// out = (k_s + I) e2 (m = `M`); a diagonal k_s skips the off-diagonal products.
-    #[inline(always)]
-    fn apply_ks_fixed<const M: usize>(&self, e2: &[f64; M]) -> [f64; M] {
-        let Some(ks) = self.ks_plus_identity.get(..M * M) else {
-            return [0.0; M];
-        };
-        let mut out = [0.0; M];
-        if self.diagonal {
-            for k in 0..M {
-                out[k] = ks[k * M + k] * e2[k];
-            }
-        } else {
-            for r in 0..M {
-                out[r] = (0..M).map(|c| ks[r * M + c] * e2[c]).sum();
-            }
-        }
-        out
-    }
-}
-
-/// Sgn(x) with Sgn(0) = 0 (model-notes §2).
-#[inline]
-pub fn sgn(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
-/// Every per-follower signal of one controller evaluation, each F·m long (follower-major).
+/// Every per-follower signal of one controller evaluation (follower-major).
 #[derive(Clone, Debug, Default)]
 pub struct ControllerSignals {
-    /// e1_i (eq. 3).
+    /// e1_i (eq. 3), F·m.
     pub e1: Vec<f64>,
-    /// ė1_i.
+    /// ė1_i, F·m.
     pub e1_dot: Vec<f64>,
-    /// e2_i = ė1_i + α1_i e1_i.
-    pub e2: Vec<f64>,
-    /// s_i = (k_s,i + I) e2_i, transmitted to neighbours.
-    pub s: Vec<f64>,
-    /// p_i = α2_i s_i + χ_i Sgn(e2_i), transmitted to neighbours.
-    pub p: Vec<f64>,
-    /// τ_i (eq. 8).
+    /// What each follower transmitted, F·`message_stride` (the paper's law: s_i then p_i).
+    pub messages: Vec<f64>,
+    /// Numbers per follower in `messages`.
+    pub message_stride: usize,
+    /// τ_i, F·m.
     pub tau: Vec<f64>,
-    /// ν̇_i (eq. 9).
-    pub nu_dot: Vec<f64>,
+    /// ż_i of each law's internal state (the paper's ν̇_i), laid out as Z.
+    pub z_dot: Vec<f64>,
 }
 
 impl ControllerSignals {
-    /// Buffers for `num_followers` followers of dimension `dim`.
-    pub fn new(num_followers: usize, dim: usize) -> Self {
+    /// Buffers for `num_followers` followers of dimension `dim`, `message_stride` numbers
+    /// transmitted per follower and `z_len` internal states in all.
+    pub fn new(num_followers: usize, dim: usize, message_stride: usize, z_len: usize) -> Self {
         let z = vec![0.0; num_followers * dim];
         Self {
             e1: z.clone(),
             e1_dot: z.clone(),
-            e2: z.clone(),
-            s: z.clone(),
-            p: z.clone(),
-            tau: z.clone(),
-            nu_dot: z,
+            messages: vec![0.0; num_followers * message_stride],
+            message_stride,
+            tau: z,
+            z_dot: vec![0.0; z_len],
         }
+    }
+
+    /// Follower i's message (empty if out of range).
+    pub fn message(&self, i: usize) -> &[f64] {
+        let s = self.message_stride;
+        self.messages.get(i * s..(i + 1) * s).unwrap_or(&[])
     }
 }
 
-/// The states the controller reads: followers' q, q̇, ν and leaders' q, q̇, each agent-major with stride m.
+/// Numbers each follower must have room for in the message buffer (the largest law's message).
+pub fn message_stride(laws: &[Law], dim: usize) -> usize {
+    laws.iter().map(|l| l.message_dim(dim)).max().unwrap_or(0)
+}
+
+/// The states the controller reads: followers' q, q̇, z and leaders' q, q̇.
 #[derive(Clone, Copy, Debug)]
 pub struct NetworkState<'a> {
     /// Configuration dimension m.
@@ -134,59 +65,86 @@ pub struct NetworkState<'a> {
     pub q: &'a [f64],
     /// Followers' q̇ (F·m).
     pub qd: &'a [f64],
-    /// Followers' ν (F·m).
-    pub nu: &'a [f64],
+    /// Followers' internal states, back to back (see [`crate::sim::layout::StateLayout`]).
+    pub z: &'a [f64],
+    /// Start of each follower's internal state in `z` (F + 1 entries).
+    pub z_offsets: &'a [usize],
     /// Leaders' q (L·m).
     pub leader_q: &'a [f64],
     /// Leaders' q̇ (L·m).
     pub leader_qd: &'a [f64],
 }
 
-/// Follower `range`'s part of round 1 (e1, ė1, e2 and the messages s, p), each slice holding
-/// exactly those followers (`range.len()·m` values).
+/// Follower `range`'s part of round 1, each slice holding exactly those followers.
 #[derive(Debug)]
 pub struct MessagesMut<'a> {
-    /// e1_i.
+    /// e1_i (`range.len()·m`).
     pub e1: &'a mut [f64],
-    /// ė1_i.
+    /// ė1_i (`range.len()·m`).
     pub e1_dot: &'a mut [f64],
-    /// e2_i.
-    pub e2: &'a mut [f64],
-    /// s_i.
-    pub s: &'a mut [f64],
-    /// p_i.
-    pub p: &'a mut [f64],
+    /// Messages (`range.len()·stride`).
+    pub messages: &'a mut [f64],
 }
 
-/// Evaluate eqs. (3)–(9) for every follower. `gains.len()` must equal the number of followers.
+/// Round 1's results for every follower, which round 2 reads.
+#[derive(Clone, Copy, Debug)]
+pub struct Round1<'a> {
+    /// e1 (F·m).
+    pub e1: &'a [f64],
+    /// ė1 (F·m).
+    pub e1_dot: &'a [f64],
+    /// Messages (F·stride).
+    pub messages: &'a [f64],
+    /// Numbers per follower in `messages`.
+    pub stride: usize,
+}
+
+/// Follower `range`'s part of round 2, each slice holding exactly those followers.
+#[derive(Debug)]
+pub struct InputsMut<'a> {
+    /// τ_i (`range.len()·m`).
+    pub tau: &'a mut [f64],
+    /// ż_i of those followers, back to back.
+    pub z_dot: &'a mut [f64],
+}
+
+/// Evaluate both rounds for every follower. `laws.len()` must equal the number of followers.
 pub fn evaluate(
     topology: &Topology,
-    gains: &[FollowerGains],
+    laws: &[Law],
     x: &NetworkState<'_>,
     out: &mut ControllerSignals,
 ) {
-    let n = topology.num_followers().min(gains.len());
+    let n = topology.num_followers().min(laws.len());
+    let stride = out.message_stride;
     messages(
         topology,
-        gains,
+        laws,
         x,
         0..n,
+        stride,
         MessagesMut {
             e1: &mut out.e1,
             e1_dot: &mut out.e1_dot,
-            e2: &mut out.e2,
-            s: &mut out.s,
-            p: &mut out.p,
+            messages: &mut out.messages,
         },
     );
+    let r1 = Round1 {
+        e1: &out.e1,
+        e1_dot: &out.e1_dot,
+        messages: &out.messages,
+        stride,
+    };
     inputs(
         topology,
+        laws,
         x,
-        &out.s,
-        &out.p,
+        &r1,
         0..n,
-        &mut out.tau,
-        &mut out.nu_dot,
+        InputsMut {
+            tau: &mut out.tau,
+            z_dot: &mut out.z_dot,
+        },
     );
 }
 
@@ -207,41 +165,32 @@ macro_rules! by_dim {
     };
 }
 
-/// Round 1 for the followers in `range`: from own and neighbours' states, e1 (eq. 3), ė1,
-/// e2 = ė1 + α1 e1 and the transmitted s = (k_s + I) e2, p = α2 s + χ Sgn(e2).
+/// Round 1 for the followers in `range`: e1 (eq. 3), ė1 and each law's message (`stride` numbers
+/// per follower).
 pub fn messages(
     topology: &Topology,
-    gains: &[FollowerGains],
+    laws: &[Law],
     x: &NetworkState<'_>,
-    range: std::ops::Range<usize>,
+    range: Range<usize>,
+    stride: usize,
     out: MessagesMut<'_>,
-) {
-    by_dim!(x.dim, messages_fixed::<M>(topology, gains, x, range, out));
-}
-
-/// Round 2 for the followers in `range`: from own and follower neighbours' messages `s`, `p`
-/// (all followers, F·m), τ_i (eq. 8) into `tau` and ν̇_i (eq. 9) into `nu_dot` (`range.len()·m` each).
-pub fn inputs(
-    topology: &Topology,
-    x: &NetworkState<'_>,
-    s: &[f64],
-    p: &[f64],
-    range: std::ops::Range<usize>,
-    tau: &mut [f64],
-    nu_dot: &mut [f64],
 ) {
     by_dim!(
         x.dim,
-        inputs_fixed::<M>(topology, x, s, p, range, tau, nu_dot)
+        messages_fixed::<M>(topology, laws, x, range, stride, out)
     );
 }
 
-/// Agent `i`'s m-vector from an agent-major buffer (zeros if out of range).
-#[inline(always)]
-fn agent<const M: usize>(v: &[f64], i: usize) -> [f64; M] {
-    v.get(i * M..(i + 1) * M)
-        .and_then(|s| <[f64; M]>::try_from(s).ok())
-        .unwrap_or([0.0; M])
+/// Round 2 for the followers in `range`: τ_i and ż_i from own and follower neighbours' messages.
+pub fn inputs(
+    topology: &Topology,
+    laws: &[Law],
+    x: &NetworkState<'_>,
+    r1: &Round1<'_>,
+    range: Range<usize>,
+    out: InputsMut<'_>,
+) {
+    by_dim!(x.dim, inputs_fixed::<M>(topology, laws, x, r1, range, out));
 }
 
 #[inline(always)]
@@ -251,81 +200,86 @@ fn put<const M: usize>(v: &mut [f64], i: usize, a: &[f64; M]) {
     }
 }
 
+/// e1_i and ė1_i (eqs. 3–4) from follower i's and its neighbours' states.
+#[inline(always)]
+pub fn errors<const M: usize>(topology: &Topology, x: &NetworkState<'_>, i: usize) -> Errors<M> {
+    let (qi, qdi) = (agent::<M>(x.q, i), agent::<M>(x.qd, i));
+    let mut e1 = [0.0; M];
+    let mut e1d = [0.0; M];
+    for &(j, w) in topology.follower_neighbors(i) {
+        let (qj, qdj) = (agent::<M>(x.q, j), agent::<M>(x.qd, j));
+        for k in 0..M {
+            e1[k] += w * (qi[k] - qj[k]);
+            e1d[k] += w * (qdi[k] - qdj[k]);
+        }
+    }
+    for &(l, w) in topology.leader_neighbors(i) {
+        let (ql, qdl) = (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l));
+        for k in 0..M {
+            e1[k] += w * (qi[k] - ql[k]);
+            e1d[k] += w * (qdi[k] - qdl[k]);
+        }
+    }
+    Errors { e1, e1_dot: e1d }
+}
+
 fn messages_fixed<const M: usize>(
     topology: &Topology,
-    gains: &[FollowerGains],
+    laws: &[Law],
     x: &NetworkState<'_>,
-    range: std::ops::Range<usize>,
+    range: Range<usize>,
+    stride: usize,
     out: MessagesMut<'_>,
 ) {
     let i0 = range.start;
     for i in range {
-        let Some(g) = gains.get(i) else { break };
-        let (qi, qdi) = (agent::<M>(x.q, i), agent::<M>(x.qd, i));
-        let mut e1 = [0.0; M];
-        let mut e1d = [0.0; M];
-        for &(j, w) in topology.follower_neighbors(i) {
-            let (qj, qdj) = (agent::<M>(x.q, j), agent::<M>(x.qd, j));
-            for k in 0..M {
-                e1[k] += w * (qi[k] - qj[k]);
-                e1d[k] += w * (qdi[k] - qdj[k]);
-            }
-        }
-        for &(l, w) in topology.leader_neighbors(i) {
-            let (ql, qdl) = (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l));
-            for k in 0..M {
-                e1[k] += w * (qi[k] - ql[k]);
-                e1d[k] += w * (qdi[k] - qdl[k]);
-            }
-        }
-        let mut e2 = [0.0; M];
-        for k in 0..M {
-            e2[k] = e1d[k] + g.alpha1 * e1[k];
-        }
-        let s = g.apply_ks_fixed(&e2);
-        let chi = agent::<M>(&g.chi, 0);
-        let mut p = [0.0; M];
-        for k in 0..M {
-            p[k] = g.alpha2 * s[k] + chi[k] * sgn(e2[k]);
-        }
+        let Some(law) = laws.get(i) else { break };
+        let e = errors::<M>(topology, x, i);
         let local = i - i0;
-        put(out.e1, local, &e1);
-        put(out.e1_dot, local, &e1d);
-        put(out.e2, local, &e2);
-        put(out.s, local, &s);
-        put(out.p, local, &p);
+        put(out.e1, local, &e.e1);
+        put(out.e1_dot, local, &e.e1_dot);
+        if let Some(msg) = out.messages.get_mut(local * stride..(local + 1) * stride) {
+            law.transmit::<M>(&e, msg);
+        }
     }
 }
 
 fn inputs_fixed<const M: usize>(
     topology: &Topology,
+    laws: &[Law],
     x: &NetworkState<'_>,
-    s: &[f64],
-    p: &[f64],
-    range: std::ops::Range<usize>,
-    tau_out: &mut [f64],
-    nu_dot_out: &mut [f64],
+    r1: &Round1<'_>,
+    range: Range<usize>,
+    out: InputsMut<'_>,
 ) {
     let b = topology.b();
     let i0 = range.start;
+    let z0 = x.z_offsets.get(i0).copied().unwrap_or(0);
+    let stride = r1.stride;
     for i in range {
-        let (si, pi) = (agent::<M>(s, i), agent::<M>(p, i));
-        let nui = agent::<M>(x.nu, i);
-        let bi = b.get(i).copied().unwrap_or(0.0);
+        let Some(law) = laws.get(i) else { break };
+        let e = Errors {
+            e1: agent::<M>(r1.e1, i),
+            e1_dot: agent::<M>(r1.e1_dot, i),
+        };
+        let inbox = Inbox {
+            neighbours: topology.follower_neighbors(i),
+            messages: r1.messages,
+            stride,
+            b: b.get(i).copied().unwrap_or(0.0),
+        };
+        let own = inbox.message(i);
+        let (za, zb) = (
+            x.z_offsets.get(i).copied().unwrap_or(0),
+            x.z_offsets.get(i + 1).copied().unwrap_or(0),
+        );
+        let z = x.z.get(za..zb).unwrap_or(&[]);
+        let z_dot = out
+            .z_dot
+            .get_mut(za.saturating_sub(z0)..zb.saturating_sub(z0))
+            .unwrap_or(&mut []);
         let mut tau = [0.0; M];
-        let mut nud = [0.0; M];
-        for k in 0..M {
-            tau[k] = -bi * si[k] + nui[k];
-            nud[k] = -bi * pi[k];
-        }
-        for &(j, w) in topology.follower_neighbors(i) {
-            let (sj, pj) = (agent::<M>(s, j), agent::<M>(p, j));
-            for k in 0..M {
-                tau[k] += w * (sj[k] - si[k]);
-                nud[k] += w * (pj[k] - pi[k]);
-            }
-        }
-        put(tau_out, i - i0, &tau);
-        put(nu_dot_out, i - i0, &nud);
+        law.input::<M>(&e, own, &inbox, z, &mut tau, z_dot);
+        put(out.tau, i - i0, &tau);
     }
 }

@@ -2,8 +2,9 @@
 //!
 //! Data flow: a [`Scenario`] (serde) is checked by [`validate`] and compiled into plants
 //! ([`models`]), closed-form leaders ([`leaders`]), a graph ([`graph`]) and gains; a
-//! [`Simulation`] steps `[Q_F, Q̇_F, ν]` with fixed RK4, evaluating the model-free [`controller`]
-//! and the [`disturbance`]; a [`Run`] samples [`metrics`] into a bounded [`recorder`].
+//! [`Simulation`] steps `[Q, Q̇, Z]` ([`layout`]) with fixed RK4, evaluating each follower's
+//! model-free control law ([`laws`], in the [`controller`]'s two one-hop rounds) and the
+//! [`disturbance`]; a [`Run`] samples [`metrics`] into a bounded [`recorder`].
 
 pub mod check;
 pub mod controller;
@@ -11,9 +12,12 @@ pub mod disturbance;
 pub mod graph;
 pub mod hull;
 pub mod integrator;
+pub mod laws;
+pub mod layout;
 pub mod leaders;
 pub mod metrics;
 pub mod models;
+pub mod overrides;
 pub mod presets;
 pub mod recorder;
 pub mod run;

@@ -28,6 +28,11 @@ pub const PRESETS: &[Preset] = &[
         build: paper,
     },
     Preset {
+        name: "paper-vs-baselines",
+        summary: "The paper scenario under the paper's law, PD, sliding mode and the paper's law with χ ≈ 0 (containment compare)",
+        build: paper_vs_baselines,
+    },
+    Preset {
         name: "paper-double",
         summary: "Same network and leaders, nonidentical 3-D double integrators",
         build: paper_double,
@@ -100,7 +105,7 @@ fn paper_like(
             "Followers' initial velocity q̇(0) = [2, 0, 0, 0, 0, 0] (the paper lists five entries)".into(),
         ],
         integration: Integration::default(),
-        controller: ControllerSpec { nu0: Nu0Policy::Zero, gains: GainSpec::paper_for_dim(m) },
+        controller: LawSpec::Paper(PaperSpec { nu0: Nu0Policy::Zero, gains: GainSpec::paper_for_dim(m) }),
         disturbance: DisturbanceSpec::Paper { frame },
         metrics: MetricsSpec::default(),
         leaders: PAPER_LEADERS
@@ -116,9 +121,11 @@ fn paper_like(
                 model: model(i),
                 q0: pad(p, m),
                 qd0: Some(pad(&[2.0], m)),
+                controller: None,
                 gains: GainOverride::default(),
             })
             .collect(),
+        variants: Vec::new(),
         edges: paper_edges(),
     }
 }
@@ -134,6 +141,46 @@ pub fn paper() -> Scenario {
         },
         DisturbanceFrame::Body,
     )
+}
+
+/// The paper scenario with four `[[variants]]` for `containment compare` and the app's Compare
+/// mode: the paper's law first, then the baselines, each a fair, tuned attempt on the same seed.
+///
+/// Tuning (60 s runs of this scenario, peak ‖force‖ kept near the paper law's 633 N t = 0 spike):
+/// PD uses k_d = the paper's k_s and k_p = k_s with the rotational entries doubled; 3× those gains cut
+/// its steady ‖E1‖ only ~3× (2.1e-2 → 7.3e-3) at 3× the peak force (2,060 N). Sliding mode keeps
+/// the paper's k_s and α1 and takes the smallest β of those tried (5, 20, 50 N) that keeps every
+/// follower inside the hull tolerance: β = 20 N / 1 N·m. "paper χ≈0" switches the robust sign term
+/// off (χ = 1e-6) — the paper's own controller without what Theorem 1 needs to reject d.
+pub fn paper_vs_baselines() -> Scenario {
+    let mut s = paper();
+    s.name = "paper-vs-baselines".into();
+    s.description = "The paper's scenario (§6) run four ways on identical seeds, initial states, leader paths and disturbance: the paper's robust law (eqs. 8–9), a PD law, a sliding-mode law, and the paper's law with its robust sign term switched off (χ ≈ 0). `containment compare paper-vs-baselines --out DIR` writes the table and overlay figures.".into();
+    s.assumed.push(
+        "Not from the paper: the baseline laws and their tuning (see the preset's doc comment)"
+            .into(),
+    );
+    let variant = |name: &str, set: &[&str]| VariantSpec {
+        name: name.into(),
+        set: set.iter().map(|e| (*e).to_owned()).collect(),
+    };
+    s.variants = vec![
+        variant("paper", &[]),
+        variant(
+            "pd",
+            &[
+                r#"controller={kind="pd", gains={k_p=[150.0, 150.0, 150.0, 2.0, 10.0, 140.0], k_d=[150.0, 150.0, 150.0, 2.0, 6.0, 70.0]}}"#,
+            ],
+        ),
+        variant(
+            "sliding_mode",
+            &[
+                r#"controller={kind="sliding_mode", gains={k_s=[150.0, 150.0, 150.0, 1.0, 5.0, 70.0], beta=[20.0, 20.0, 20.0, 1.0, 1.0, 1.0], alpha1=0.2}}"#,
+            ],
+        ),
+        variant("paper chi~0", &["controller.gains.chi=1e-6"]),
+    ];
+    s
 }
 
 /// The paper's network with nonidentical point masses in 3-D.
@@ -206,6 +253,7 @@ pub fn arms() -> Scenario {
                 },
                 q0: q.to_vec(),
                 qd0: None,
+                controller: None,
                 gains: GainOverride::default(),
             }
         })
@@ -220,14 +268,12 @@ pub fn arms() -> Scenario {
         assumed: vec!["Not from the paper: a joint-space teaching scenario with the paper's ring topology plus L4→F5".into()],
         // The arm's smallest inertia eigenvalue (~0.07 kg·m²) makes the loop stiff: k_s = 20 needs dt ≤ 0.2 ms with RK4.
         integration: Integration { t_end_secs: 30.0, dt_secs: 0.0002, ..Integration::default() },
-        controller: ControllerSpec {
-            nu0: Nu0Policy::Zero,
-            gains: GainSpec { k_s: MatrixSpec::Scalar(20.0), chi: MatrixSpec::Scalar(2.0), alpha1: 2.0, alpha2: 2.0 },
-        },
+        controller: LawSpec::Paper(PaperSpec { nu0: Nu0Policy::Zero, gains: GainSpec { k_s: MatrixSpec::Scalar(20.0), chi: MatrixSpec::Scalar(2.0), alpha1: 2.0, alpha2: 2.0 } }),
         disturbance: DisturbanceSpec::PaperSmooth { frame: DisturbanceFrame::Configuration },
         metrics: MetricsSpec::default(),
         leaders,
         followers,
+        variants: Vec::new(),
         edges,
     }
 }
@@ -272,6 +318,7 @@ pub fn demo_2d() -> Scenario {
             model: ModelSpec::DoubleIntegrator { mass },
             q0: q.to_vec(),
             qd0: None,
+            controller: None,
             gains: GainOverride::default(),
         })
         .collect();
@@ -290,10 +337,7 @@ pub fn demo_2d() -> Scenario {
         seed: 1,
         assumed: vec!["Not from the paper: a planar teaching scenario".into()],
         integration: Integration { t_end_secs: 30.0, ..Integration::default() },
-        controller: ControllerSpec {
-            nu0: Nu0Policy::Zero,
-            gains: GainSpec { k_s: MatrixSpec::Scalar(5.0), chi: MatrixSpec::Scalar(0.5), alpha1: 1.0, alpha2: 1.0 },
-        },
+        controller: LawSpec::Paper(PaperSpec { nu0: Nu0Policy::Zero, gains: GainSpec { k_s: MatrixSpec::Scalar(5.0), chi: MatrixSpec::Scalar(0.5), alpha1: 1.0, alpha2: 1.0 } }),
         disturbance: DisturbanceSpec::Sinusoids {
             frame: DisturbanceFrame::Configuration,
             terms: vec![
@@ -304,6 +348,7 @@ pub fn demo_2d() -> Scenario {
         metrics: MetricsSpec::default(),
         leaders,
         followers,
+        variants: Vec::new(),
         edges,
     }
 }
@@ -373,6 +418,7 @@ mod tests {
                     model,
                     q0: pad(&[1.5 * unit(), 1.5 * unit(), 0.5 + 0.5 * unit()], m),
                     qd0: None,
+                    controller: None,
                     gains: GainOverride::default(),
                 }
             })

@@ -98,6 +98,7 @@ impl Run {
         if let Some((i, what)) = first_non_finite(&s) {
             return Err(SimError::Diverged {
                 t_secs: s.t_secs,
+                index: i,
                 follower: self
                     .sim
                     .scenario()

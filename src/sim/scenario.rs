@@ -2,6 +2,8 @@
 //! files, JSON accepted too). A `Scenario` is the user's document; [`crate::sim::validate`] checks it
 //! and [`crate::sim::Simulation::new`] turns a valid one into a running simulation.
 
+pub use super::laws::paper::{GainSpec, Nu0Policy, PaperSpec};
+pub use super::laws::{GainOverride, LawSpec};
 use super::leaders::SineTerm;
 use super::models::{AuvParams, DisturbanceFrame, TwoLinkParams};
 use serde::{Deserialize, Serialize};
@@ -26,9 +28,10 @@ pub struct Scenario {
     /// Step size, horizon and recording interval.
     #[serde(default)]
     pub integration: Integration,
-    /// Default gains and the ν(0) policy.
+    /// The control law every follower runs unless it names its own (default: the paper's law
+    /// with the paper's gains), e.g. `[controller] kind = "pd"` with `[controller.gains] k_p = …`.
     #[serde(default)]
-    pub controller: ControllerSpec,
+    pub controller: LawSpec,
     /// The exogenous disturbance d_i(t).
     #[serde(default)]
     pub disturbance: DisturbanceSpec,
@@ -39,6 +42,10 @@ pub struct Scenario {
     pub leaders: Vec<LeaderSpec>,
     /// Followers L+1..L+F.
     pub followers: Vec<FollowerSpec>,
+    /// Variants of this scenario that `containment compare` (and the app's Compare mode) run side
+    /// by side, each a name and `PATH=VALUE` edits (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variants: Vec<VariantSpec>,
     /// Communication edges, by node name: follower–follower edges are undirected, a leader–follower
     /// edge means the leader transmits to the follower.
     pub edges: Vec<EdgeSpec>,
@@ -62,36 +69,6 @@ impl Default for Integration {
             dt_secs: 0.001,
             t_end_secs: 60.0,
             record_interval_secs: 0.01,
-        }
-    }
-}
-
-/// Initial value of the controller's internal state ν_i(0) (paper eq. 9: "user-specified").
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Nu0Policy {
-    /// ν_i(0) = 0 (the paper's literal reading; default).
-    #[default]
-    Zero,
-    /// ν_i(0) chosen so that τ_i(0) = 0 (no initial control jump).
-    ZeroTorque,
-}
-
-/// Controller settings shared by all followers unless a follower overrides its gains.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// ν(0) policy (default: zero).
-    pub nu0: Nu0Policy,
-    /// Gains of every follower that does not override them (default: the paper's gains).
-    pub gains: GainSpec,
-}
-
-impl Default for ControllerSpec {
-    fn default() -> Self {
-        Self {
-            nu0: Nu0Policy::Zero,
-            gains: GainSpec::paper(),
         }
     }
 }
@@ -125,92 +102,19 @@ impl MatrixSpec {
         Some(out)
     }
 
+    /// A diagonal cut to its first `m` entries (other shapes unchanged): the paper's 6-D gains for m < 6.
+    pub fn truncated(self, m: usize) -> Self {
+        match self {
+            Self::Diagonal(d) => Self::Diagonal(d.into_iter().take(m).collect()),
+            other => other,
+        }
+    }
+
     /// The diagonal, or `None` if the shape does not match m or the matrix is not diagonal.
     pub fn to_diagonal(&self, m: usize) -> Option<Vec<f64>> {
         let dense = self.to_dense(m)?;
         let off_diag_zero = (0..m).all(|r| (0..m).all(|c| r == c || dense[r * m + c] == 0.0));
         off_diag_zero.then(|| (0..m).map(|k| dense[k * m + k]).collect())
-    }
-}
-
-/// The gains of eqs. (8)–(9) for one follower.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GainSpec {
-    /// k_s: constant positive-definite m×m feedback gain (paper: diag(150,150,150,1,5,70)).
-    pub k_s: MatrixSpec,
-    /// χ: constant diagonal positive-definite sign-term gain (paper: diag(50,50,50,0.1,0.2,0.2)).
-    pub chi: MatrixSpec,
-    /// α1 > 0: weight of e1 in e2 = ė1 + α1 e1 [1/s] (paper: 0.2).
-    pub alpha1: f64,
-    /// α2 > 0: weight of e2 in ν̇ [1/s] (paper: 0.1).
-    pub alpha2: f64,
-}
-
-impl GainSpec {
-    /// The paper's gains (§6), identical for every follower (for m < 6 the first m entries are used).
-    pub fn paper() -> Self {
-        Self {
-            k_s: MatrixSpec::Diagonal(vec![150.0, 150.0, 150.0, 1.0, 5.0, 70.0]),
-            chi: MatrixSpec::Diagonal(vec![50.0, 50.0, 50.0, 0.1, 0.2, 0.2]),
-            alpha1: 0.2,
-            alpha2: 0.1,
-        }
-    }
-
-    /// The paper's gains truncated to the first `m` coordinates.
-    pub fn paper_for_dim(m: usize) -> Self {
-        let p = Self::paper();
-        let cut = |s: MatrixSpec| match s {
-            MatrixSpec::Diagonal(d) => MatrixSpec::Diagonal(d.into_iter().take(m).collect()),
-            other => other,
-        };
-        Self {
-            k_s: cut(p.k_s),
-            chi: cut(p.chi),
-            ..p
-        }
-    }
-}
-
-impl Default for GainSpec {
-    fn default() -> Self {
-        Self::paper()
-    }
-}
-
-/// Per-follower gain overrides; a field left out takes the scenario's default.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct GainOverride {
-    /// Overrides `controller.gains.k_s`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub k_s: Option<MatrixSpec>,
-    /// Overrides `controller.gains.chi`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub chi: Option<MatrixSpec>,
-    /// Overrides `controller.gains.alpha1`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub alpha1: Option<f64>,
-    /// Overrides `controller.gains.alpha2`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub alpha2: Option<f64>,
-}
-
-impl GainOverride {
-    /// These overrides applied on top of `base`.
-    pub fn resolve(&self, base: &GainSpec) -> GainSpec {
-        GainSpec {
-            k_s: self.k_s.clone().unwrap_or_else(|| base.k_s.clone()),
-            chi: self.chi.clone().unwrap_or_else(|| base.chi.clone()),
-            alpha1: self.alpha1.unwrap_or(base.alpha1),
-            alpha2: self.alpha2.unwrap_or(base.alpha2),
-        }
-    }
-
-    /// Whether nothing is overridden.
-    pub fn is_empty(&self) -> bool {
-        self == &Self::default()
     }
 }
 
@@ -360,9 +264,25 @@ pub struct FollowerSpec {
     /// q̇(0) [m/s, rad/s] (default: zero).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub qd0: Option<Vec<f64>>,
-    /// Gains that differ from the scenario's defaults.
+    /// This follower's own control law (default: the scenario's `controller`); followers may run
+    /// different laws, except that a law reading its neighbours' messages (the paper's) needs
+    /// follower neighbours of the same kind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller: Option<LawSpec>,
+    /// Single gains that differ from those of the law it runs (`{ alpha1 = 0.7 }`).
     #[serde(default, skip_serializing_if = "GainOverride::is_empty")]
     pub gains: GainOverride,
+}
+
+/// A named variant as a scenario lists it: `[[variants]] name = "pd"  set = ["controller.kind=pd", …]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariantSpec {
+    /// Short name, used in tables, legends and file names.
+    pub name: String,
+    /// `PATH=VALUE` edits of the scenario (see [`crate::sim::overrides`]); empty: the scenario itself.
+    #[serde(default)]
+    pub set: Vec<String>,
 }
 
 /// A weighted edge between two named nodes.
@@ -432,10 +352,15 @@ impl Scenario {
         self.followers.iter().position(|f| f.name == name)
     }
 
-    /// The effective gains of follower `i` (its overrides on top of the defaults).
-    pub fn follower_gains(&self, i: usize) -> Option<GainSpec> {
-        self.followers
-            .get(i)
-            .map(|f| f.gains.resolve(&self.controller.gains))
+    /// The law follower `i` runs: its own or the scenario's, with its gain overrides applied
+    /// (`Err`: an override does not fit that law, with serde's words naming the gain).
+    pub fn follower_law(&self, i: usize) -> Option<Result<LawSpec, String>> {
+        let f = self.followers.get(i)?;
+        let base = f.controller.as_ref().unwrap_or(&self.controller);
+        Some(if f.gains.is_empty() {
+            Ok(base.clone())
+        } else {
+            base.with_gains(&f.gains.0)
+        })
     }
 }

@@ -1,28 +1,24 @@
-//! The running simulation: the state `x = [Q_F, Q̇_F, ν]`, one fixed RK4 step at a time.
+//! The running simulation: the state `x = [Q, Q̇, Z]` (see [`StateLayout`]), one fixed RK4 step at a time.
 //!
-//! Each right-hand-side evaluation: leaders in closed form → controller (one-hop, model-free) →
-//! each plant's q̈ from τ − d. The app drives `step()` a few times per frame; the CLI in a loop.
-//! Gains and edges can be replaced between steps without touching the integrated state.
+//! Each right-hand-side evaluation: leaders in closed form → the controller's two rounds, each
+//! follower running its own law (one hop, model-free) → each plant's q̈ from τ − d. One
+//! right-hand side over a range of followers serves both the sequential path and, natively with
+//! the `parallel` feature, the rayon path for large networks. The app drives `step()` a few times
+//! per frame; the CLI in a loop. Laws and edges can be replaced between steps without touching
+//! the integrated state.
 
-use super::controller::{self, ControllerSignals, FollowerGains, NetworkState};
+use super::controller::{self, ControllerSignals, InputsMut, MessagesMut, NetworkState, Round1};
 use super::disturbance::{Disturbance, DisturbanceRng};
 use super::graph::Topology;
 use super::integrator::{OdeSystem, Rk4};
+use super::laws::{Law, LawSpec};
+use super::layout::StateLayout;
 use super::leaders::{LeaderTrajectory, SinCosCache};
-use super::models::{DisturbanceLaw, Model, ModelError};
-use super::scenario::{EdgeSpec, GainOverride, GainSpec, Nu0Policy, Scenario};
+use super::models::{DisturbanceLaw, Guard, Model, ModelError};
+use super::scenario::{EdgeSpec, GainOverride, Scenario};
 use super::validate::{self, Report};
 use nalgebra::DMatrix;
-
-/// A run stops when an AUV's pitch passes ±85° [deg]. The Euler-angle kinematics are singular at
-/// ±90° and M* = J⁻ᵀMJ⁻¹ grows like 1/cos²θ, so beyond this a fixed 1 ms RK4 step overflows before
-/// the pitch ever lands near 90°: stopping here names the cause instead of a vague divergence.
-pub const PITCH_LIMIT_DEG: f64 = 85.0;
-
-/// A step that fails while an AUV's pitch is beyond this [deg] at the step's start is blamed on that
-/// AUV: near ±90° its M* is so stiff that a step overflows (or a neighbour's stage state goes wild)
-/// before its own pitch reaches [`PITCH_LIMIT_DEG`].
-const PITCH_BLAME_DEG: f64 = 80.0;
+use std::ops::Range;
 
 /// Why a run stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -36,6 +32,8 @@ pub enum SimError {
         t_secs: f64,
         /// Follower name.
         follower: String,
+        /// Follower index (0-based).
+        index: usize,
         /// What happened to which part of its state, e.g. "velocity q̇ is not finite".
         what: &'static str,
     },
@@ -46,9 +44,25 @@ pub enum SimError {
         t_secs: f64,
         /// Follower name.
         follower: String,
+        /// Follower index (0-based).
+        index: usize,
         /// The plant's error.
         source: ModelError,
     },
+}
+
+/// A failed step as the stepper sees it: follower indices only; [`Simulation::step`] names them.
+#[derive(Clone, Debug, PartialEq)]
+struct Failure {
+    t_secs: f64,
+    follower: usize,
+    kind: FailureKind,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum FailureKind {
+    Diverged(&'static str),
+    Model(ModelError),
 }
 
 /// Everything needed to resume a run exactly: step count, state and random generator.
@@ -56,7 +70,7 @@ pub enum SimError {
 pub struct Snapshot {
     /// Steps taken; t = step_index · dt.
     pub step_index: u64,
-    /// `[Q_F, Q̇_F, ν]`, each F·m.
+    /// `[Q, Q̇, Z]`.
     pub x: Vec<f64>,
     /// The disturbance generator's state after the last step.
     pub rng: DisturbanceRng,
@@ -69,7 +83,8 @@ struct System {
     models: Vec<Model>,
     leaders: Vec<LeaderTrajectory>,
     topology: Topology,
-    gains: Vec<FollowerGains>,
+    laws: Vec<Law>,
+    layout: StateLayout,
 }
 
 /// Per-evaluation buffers.
@@ -78,6 +93,22 @@ struct Scratch {
     signals: ControllerSignals,
     leader_q: Vec<f64>,
     leader_qd: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(sys: &System) -> Self {
+        let (nf, nl, m) = (sys.models.len(), sys.leaders.len(), sys.dim);
+        Self {
+            signals: ControllerSignals::new(
+                nf,
+                m,
+                controller::message_stride(&sys.laws, m),
+                sys.layout.z_len(),
+            ),
+            leader_q: vec![0.0; nl * m],
+            leader_qd: vec![0.0; nl * m],
+        }
+    }
 }
 
 /// A running containment simulation.
@@ -101,44 +132,47 @@ impl Simulation {
     /// Validate `scenario` and set up the run at t = 0.
     pub fn new(scenario: &Scenario) -> Result<Self, Report> {
         let c = validate::compile(scenario)?;
-        let (nf, nl, m) = (c.models.len(), c.leaders.len(), c.dim);
-        // Validation already solved for Lemma 1's weights (and checked them finite).
-        let weights = c.equilibrium_weights;
-        let mut x = vec![0.0; 3 * nf * m];
-        x[..nf * m].copy_from_slice(&c.q0);
-        x[nf * m..2 * nf * m].copy_from_slice(&c.qd0);
+        let (nf, m) = (c.models.len(), c.dim);
+        let layout = StateLayout::new(&c.laws, m);
+        let mut x = vec![0.0; layout.len()];
+        x[layout.q()].copy_from_slice(&c.q0);
+        x[layout.qd()].copy_from_slice(&c.qd0);
+        let sys = System {
+            dim: m,
+            models: c.models,
+            leaders: c.leaders,
+            topology: c.topology,
+            laws: c.laws,
+            layout,
+        };
         let mut sim = Self {
             scenario: scenario.clone(),
-            sys: System {
-                dim: m,
-                models: c.models,
-                leaders: c.leaders,
-                topology: c.topology,
-                gains: c.gains,
-            },
             disturbance: Disturbance::new(scenario.disturbance.clone(), nf, scenario.seed),
             dt: scenario.integration.dt_secs,
             step_index: 0,
-            rk4: Rk4::new(3 * nf * m),
-            x_stage: vec![0.0; 3 * nf * m],
+            rk4: Rk4::new(sys.layout.len()),
+            x_stage: vec![0.0; sys.layout.len()],
             x,
-            scratch: Scratch {
-                signals: ControllerSignals::new(nf, m),
-                leader_q: vec![0.0; nl * m],
-                leader_qd: vec![0.0; nl * m],
-            },
-            weights,
+            scratch: Scratch::new(&sys),
+            sys,
+            // Validation already solved for Lemma 1's weights (and checked them finite).
+            weights: c.equilibrium_weights,
             warnings: c.warnings,
         };
-        if scenario.controller.nu0 == Nu0Policy::ZeroTorque {
-            sim.evaluate_controller();
-            let nu0: Vec<f64> = sim.scratch.signals.tau.iter().map(|t| -t).collect();
-            sim.x[2 * nf * m..].copy_from_slice(&nu0);
+        // Each law picks its z_i(0) from τ_i evaluated with z = 0 (the paper: ν(0) = 0 or −τ(0)).
+        sim.evaluate_controller();
+        let z_part = sim.sys.layout.z();
+        let (z_all, tau) = (&mut sim.x[z_part], &sim.scratch.signals.tau);
+        for (i, law) in sim.sys.laws.iter().enumerate() {
+            let zr = sim.sys.layout.z_of(i);
+            if let (Some(z), Some(t)) = (z_all.get_mut(zr), tau.get(i * m..(i + 1) * m)) {
+                law.initial_internal(t, z);
+            }
         }
         Ok(sim)
     }
 
-    /// The scenario as currently configured (including live gain and topology edits).
+    /// The scenario as currently configured (including live law and topology edits).
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
     }
@@ -188,9 +222,14 @@ impl Simulation {
         &self.sys.models
     }
 
-    /// Gains in use, one per follower.
-    pub fn gains(&self) -> &[FollowerGains] {
-        &self.sys.gains
+    /// The compiled law of each follower.
+    pub fn laws(&self) -> &[Law] {
+        &self.sys.laws
+    }
+
+    /// Where each follower's numbers live in [`Self::state`].
+    pub fn layout(&self) -> &StateLayout {
+        &self.sys.layout
     }
 
     /// Lemma 1 weights W = −L_B⁻¹ L_L (F×L).
@@ -198,7 +237,7 @@ impl Simulation {
         &self.weights
     }
 
-    /// The full state `[Q_F, Q̇_F, ν]`.
+    /// The full state `[Q, Q̇, Z]`.
     pub fn state(&self) -> &[f64] {
         &self.x
     }
@@ -213,6 +252,12 @@ impl Simulation {
     pub fn follower_qd(&self, i: usize) -> &[f64] {
         let (m, n) = (self.sys.dim, self.num_followers());
         self.x.get((n + i) * m..(n + i + 1) * m).unwrap_or(&[])
+    }
+
+    /// Follower `i`'s law-internal state (the paper's ν_i; empty for a static law).
+    pub fn follower_internal(&self, i: usize) -> &[f64] {
+        let (_, _, z) = self.sys.layout.split(&self.x);
+        z.get(self.sys.layout.z_of(i)).unwrap_or(&[])
     }
 
     /// Leaders' q and q̇ at time `t` (L·m each).
@@ -245,7 +290,7 @@ impl Simulation {
         qd
     }
 
-    /// The controller's signals (e1, e2, τ, …) at the current state.
+    /// The controller's signals (e1, messages, τ, ż) at the current state.
     pub fn controller_signals(&mut self) -> &ControllerSignals {
         self.evaluate_controller();
         &self.scratch.signals
@@ -253,19 +298,20 @@ impl Simulation {
 
     fn evaluate_controller(&mut self) {
         let t = self.time_secs();
-        let n = self.num_followers() * self.sys.dim;
         fill_leaders(&self.sys, t, &mut self.scratch);
+        let (q, qd, z) = self.sys.layout.split(&self.x);
         let state = NetworkState {
             dim: self.sys.dim,
-            q: &self.x[..n],
-            qd: &self.x[n..2 * n],
-            nu: &self.x[2 * n..],
+            q,
+            qd,
+            z,
+            z_offsets: self.sys.layout.z_offsets(),
             leader_q: &self.scratch.leader_q,
             leader_qd: &self.scratch.leader_qd,
         };
         controller::evaluate(
             &self.sys.topology,
-            &self.sys.gains,
+            &self.sys.laws,
             &state,
             &mut self.scratch.signals,
         );
@@ -274,44 +320,41 @@ impl Simulation {
     /// Advance one RK4 step of `dt`. On error the state is left at the start of the failed step.
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time_secs();
-        self.step_inner().map_err(|e| match e {
-            // rhs and the pitch guard only know indices; name the follower here.
-            SimError::Model {
-                t_secs,
-                follower,
-                source: source @ ModelError::PitchSingularity { .. },
-            } => SimError::Model {
-                t_secs,
-                follower: self.follower_name(index_of(&follower)),
-                source,
-            },
-            // An AUV close to pitch ±90° makes M* = J⁻ᵀMJ⁻¹ so stiff that the step overflows (or a
-            // neighbour's stage state goes wild) before its pitch reaches the guard band: name the
-            // vehicle that caused it rather than a generic divergence elsewhere.
-            other => match (other, self.near_pitch_singularity(PITCH_BLAME_DEG)) {
-                (_, Some((i, pitch_deg))) => SimError::Model {
-                    t_secs: t,
-                    follower: self.follower_name(i),
-                    source: ModelError::PitchSingularity { pitch_deg },
-                },
-                (
-                    SimError::Model {
-                        t_secs,
-                        follower,
-                        source,
+        self.step_inner().map_err(|f| {
+            let f = match &f.kind {
+                FailureKind::Model(e) if e.is_singularity() => f,
+                // A follower close to a coordinate singularity (an AUV near pitch ±90°: M* =
+                // J⁻ᵀMJ⁻¹ is so stiff that the step overflows, or a neighbour's stage state goes
+                // wild, before its pitch reaches the guard band) is named as the cause rather
+                // than a generic divergence elsewhere.
+                _ => match closest_guard(&self.sys, &self.x, Guard::Blame) {
+                    Some((i, source)) => Failure {
+                        t_secs: t,
+                        follower: i,
+                        kind: FailureKind::Model(source),
                     },
-                    None,
-                ) => SimError::Model {
-                    t_secs,
-                    follower: self.follower_name(index_of(&follower)),
+                    None => f,
+                },
+            };
+            let (follower, index) = (self.follower_name(f.follower), f.follower);
+            match f.kind {
+                FailureKind::Diverged(what) => SimError::Diverged {
+                    t_secs: f.t_secs,
+                    follower,
+                    index,
+                    what,
+                },
+                FailureKind::Model(source) => SimError::Model {
+                    t_secs: f.t_secs,
+                    follower,
+                    index,
                     source,
                 },
-                (other, None) => other,
-            },
+            }
         })
     }
 
-    fn step_inner(&mut self) -> Result<(), SimError> {
+    fn step_inner(&mut self) -> Result<(), Failure> {
         let t = self.time_secs();
         self.disturbance.begin_step();
         let mut plant = Plant {
@@ -321,45 +364,47 @@ impl Simulation {
         };
         self.rk4
             .step(&mut plant, t, self.dt, &self.x, &mut self.x_stage)?;
-        if let Some((i, pitch_deg)) = pitch_beyond(&self.sys, &self.x_stage, PITCH_LIMIT_DEG) {
-            return Err(SimError::Model {
-                t_secs: t + self.dt,
-                follower: format!("#{i}"),
-                source: ModelError::PitchSingularity { pitch_deg },
+        let t_next = t + self.dt;
+        if let Some((i, source)) = closest_guard(&self.sys, &self.x_stage, Guard::Stop) {
+            return Err(Failure {
+                t_secs: t_next,
+                follower: i,
+                kind: FailureKind::Model(source),
             });
         }
-        // A blown-up stage can leave non-finite values or finite garbage angles (|θ| ≫ π, which the
-        // pitch guard above ignores so that it does not blame the wrong vehicle).
-        let n = self.num_followers() * self.sys.dim;
-        let bad = self
-            .x_stage
-            .iter()
-            .position(|v| !v.is_finite())
-            .or_else(|| auv_pitch_jump(&self.sys, &self.x_stage).map(|i| i * self.sys.dim + 4));
-        if let Some(bad) = bad {
-            let what = if self.x_stage.get(bad).is_some_and(|v| v.is_finite()) {
-                "pitch θ jumped past ±180° within one step"
-            } else {
-                [
-                    "configuration q is not finite",
-                    "velocity q̇ is not finite",
-                    "controller state ν is not finite",
-                ][(bad / n.max(1)).min(2)]
-            };
-            return Err(SimError::Diverged {
-                t_secs: t + self.dt,
-                follower: self.follower_name((bad % n.max(1)) / self.sys.dim),
-                what,
+        // A blown-up stage can leave non-finite values or finite garbage (an AUV's |θ| ≫ π, which
+        // the guard above ignores so that it does not blame the wrong vehicle).
+        let layout = &self.sys.layout;
+        if let Some(bad) = self.x_stage.iter().position(|v| !v.is_finite()) {
+            let (follower, part) = layout.locate(bad);
+            return Err(Failure {
+                t_secs: t_next,
+                follower,
+                kind: FailureKind::Diverged(
+                    [
+                        "configuration q is not finite",
+                        "velocity q̇ is not finite",
+                        "controller state ν is not finite",
+                    ][part.min(2)],
+                ),
+            });
+        }
+        let (q, _, _) = layout.split(&self.x_stage);
+        let m = self.sys.dim;
+        if let Some((follower, what)) = self.sys.models.iter().enumerate().find_map(|(i, model)| {
+            model
+                .garbage(q.get(i * m..(i + 1) * m)?)
+                .map(|what| (i, what))
+        }) {
+            return Err(Failure {
+                t_secs: t_next,
+                follower,
+                kind: FailureKind::Diverged(what),
             });
         }
         std::mem::swap(&mut self.x, &mut self.x_stage);
         self.step_index += 1;
         Ok(())
-    }
-
-    /// The AUV closest to pitch ±90° in the current state, if its pitch is beyond `limit_deg`.
-    fn near_pitch_singularity(&self, limit_deg: f64) -> Option<(usize, f64)> {
-        pitch_beyond(&self.sys, &self.x, limit_deg)
     }
 
     fn follower_name(&self, i: usize) -> String {
@@ -378,8 +423,8 @@ impl Simulation {
         }
     }
 
-    /// Return to a snapshot taken from this simulation (gains and topology stay as they are now).
-    /// A snapshot of another network size is refused.
+    /// Return to a snapshot taken from this simulation (laws and topology stay as they are now).
+    /// A snapshot of another state layout is refused.
     pub fn restore(&mut self, snap: &Snapshot) -> bool {
         if snap.x.len() != self.x.len() {
             return false;
@@ -390,56 +435,77 @@ impl Simulation {
         true
     }
 
-    /// Replace the gains of one follower (`Some(i)`) or of all followers (`None`: sets the default
-    /// and clears per-follower overrides). Takes effect at the next step; the state is kept.
-    pub fn set_gains(&mut self, follower: Option<usize>, gains: GainSpec) -> Result<(), Report> {
+    /// Replace the law of one follower (`Some(i)`) or of all followers (`None`: sets the default
+    /// and clears per-follower laws and gain overrides). Takes effect at the next step; q and q̇ are
+    /// kept, and so is each follower's internal state while its law keeps the same layout (a
+    /// follower switching to a law with a different internal state starts it from zero).
+    pub fn set_law(&mut self, follower: Option<usize>, law: LawSpec) -> Result<(), Report> {
         let m = self.sys.dim;
         let mut r = Report::default();
         let field = follower.map_or_else(
-            || "controller.gains".to_owned(),
-            |i| format!("followers[{i}].gains"),
+            || "controller".to_owned(),
+            |i| format!("followers[{i}].controller"),
         );
-        let compiled = validate::check_gains(&mut r, &field, &gains, m).ok_or(r)?;
+        let compiled = law.compile(&mut r, &field, m).ok_or_else(|| r.clone())?;
+        let mut scenario = self.scenario.clone();
+        let mut laws = self.sys.laws.clone();
         match follower {
             Some(i) => {
-                let (Some(slot), Some(spec)) = (
-                    self.sys.gains.get_mut(i),
-                    self.scenario.followers.get_mut(i),
-                ) else {
-                    return Err(Report {
-                        errors: vec![validate::Issue {
-                            field,
-                            message: "no such follower".into(),
-                            fix: "pick an existing follower".into(),
-                        }],
-                        warnings: Vec::new(),
-                    });
+                let (Some(slot), Some(spec)) = (laws.get_mut(i), scenario.followers.get_mut(i))
+                else {
+                    let mut r = Report::default();
+                    r.error(field, "no such follower", "pick an existing follower");
+                    return Err(r);
                 };
                 *slot = compiled;
-                spec.gains = GainOverride {
-                    k_s: Some(gains.k_s),
-                    chi: Some(gains.chi),
-                    alpha1: Some(gains.alpha1),
-                    alpha2: Some(gains.alpha2),
-                };
+                spec.controller = Some(law);
+                spec.gains = GainOverride::default();
             }
             None => {
-                self.sys
-                    .gains
-                    .iter_mut()
-                    .for_each(|g| *g = compiled.clone());
-                self.scenario.controller.gains = gains;
-                self.scenario
-                    .followers
-                    .iter_mut()
-                    .for_each(|f| f.gains = GainOverride::default());
+                laws.iter_mut().for_each(|g| *g = compiled.clone());
+                scenario.controller = law;
+                scenario.followers.iter_mut().for_each(|f| {
+                    f.controller = None;
+                    f.gains = GainOverride::default();
+                });
             }
         }
+        let mut r = Report::default();
+        validate::check_law_neighbours(&mut r, &scenario, &self.sys.topology, &laws, m);
+        if !r.is_valid() {
+            return Err(r);
+        }
+        self.install_laws(laws);
+        self.scenario = scenario;
         Ok(())
     }
 
-    /// Replace the edge list. Validated first (unknown nodes, weights, Assumption 5); on error
-    /// nothing changes and the report says why. The state and ν are kept.
+    /// Swap in new laws, carrying each follower's internal state over where its size is unchanged.
+    fn install_laws(&mut self, laws: Vec<Law>) {
+        let layout = StateLayout::new(&laws, self.sys.dim);
+        if layout != self.sys.layout {
+            let old = std::mem::replace(&mut self.sys.layout, layout);
+            let mut x = vec![0.0; self.sys.layout.len()];
+            let n = old.qd().end;
+            x[..n].copy_from_slice(&self.x[..n]);
+            let (_, _, z_old) = old.split(&self.x);
+            let z_new = self.sys.layout.z();
+            for i in 0..laws.len() {
+                let (a, b) = (old.z_of(i), self.sys.layout.z_of(i));
+                if a.len() == b.len() {
+                    x[z_new.start + b.start..z_new.start + b.end].copy_from_slice(&z_old[a]);
+                }
+            }
+            self.x = x;
+            self.x_stage = vec![0.0; self.sys.layout.len()];
+            self.rk4 = Rk4::new(self.sys.layout.len());
+        }
+        self.sys.laws = laws;
+        self.scratch = Scratch::new(&self.sys);
+    }
+
+    /// Replace the edge list. Validated first (unknown nodes, weights, Assumption 5, the laws'
+    /// message needs); on error nothing changes and the report says why. The state is kept.
     pub fn set_edges(&mut self, edges: Vec<EdgeSpec>) -> Result<Report, Report> {
         let names = validate::node_names(&self.scenario);
         let mut r = Report::default();
@@ -449,6 +515,13 @@ impl Simulation {
         }
         let topology = Topology::new(self.num_leaders(), self.num_followers(), &fe, &le);
         validate::check_assumption5(&mut r, &self.scenario, &topology);
+        validate::check_law_neighbours(
+            &mut r,
+            &self.scenario,
+            &topology,
+            &self.sys.laws,
+            self.sys.dim,
+        );
         if !r.is_valid() {
             return Err(r);
         }
@@ -463,39 +536,18 @@ impl Simulation {
     }
 }
 
-/// The AUV closest to pitch ±90° in state `x`, with its pitch [deg], if beyond `limit_deg`.
-fn pitch_beyond(sys: &System, x: &[f64], limit_deg: f64) -> Option<(usize, f64)> {
+/// The follower past its model's guard at `level` that is closest to its singularity, with the error.
+fn closest_guard(sys: &System, x: &[f64], level: Guard) -> Option<(usize, ModelError)> {
     let m = sys.dim;
-    let closest = sys
-        .models
+    sys.models
         .iter()
         .enumerate()
-        .filter(|(_, model)| matches!(model, Model::Auv(_)))
-        .filter_map(|(i, _)| Some((i, *x.get(i * m + 4)?)))
-        // Beyond ±π the step blew up: that is a divergence, not this AUV's pitch.
-        .filter(|(_, th)| th.abs() <= std::f64::consts::PI)
-        .min_by(|a, b| libm::cos(a.1).abs().total_cmp(&libm::cos(b.1).abs()))?;
-    (libm::cos(closest.1).abs() < libm::cos(limit_deg.to_radians()))
-        .then_some((closest.0, closest.1.to_degrees()))
-}
-
-/// The follower index in a `#i` placeholder name (usize::MAX if it is not one).
-fn index_of(placeholder: &str) -> usize {
-    placeholder
-        .trim_start_matches('#')
-        .parse()
-        .unwrap_or(usize::MAX)
-}
-
-/// The first AUV whose pitch left [−π, π]: from |θ| < 85° no step of a sane run gets there, so the
-/// step blew up.
-fn auv_pitch_jump(sys: &System, x: &[f64]) -> Option<usize> {
-    let m = sys.dim;
-    sys.models.iter().enumerate().position(|(i, model)| {
-        matches!(model, Model::Auv(_))
-            && x.get(i * m + 4)
-                .is_some_and(|th| th.abs() > std::f64::consts::PI)
-    })
+        .filter_map(|(i, model)| {
+            let (margin, e) = model.guard(x.get(i * m..(i + 1) * m)?, level)?;
+            Some((i, margin, e))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _, e)| (i, e))
 }
 
 fn fill_leaders(sys: &System, t: f64, scratch: &mut Scratch) {
@@ -519,30 +571,115 @@ struct Plant<'a> {
 }
 
 impl OdeSystem for Plant<'_> {
-    type Error = SimError;
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), SimError> {
+    type Error = Failure;
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Failure> {
         rhs(self.sys, self.dist, t, x, dx, self.scratch)
     }
 }
 
 /// Networks with at least this many follower coordinates (F·m) spread each RK4 stage over threads
-/// (native builds only). Smaller ones run faster on one thread than the hand-offs cost: measured on
-/// 2 cores (`cargo bench --bench sim`), 1,000 3-D point masses ran 0.79× as fast on 2 threads and
-/// 5,000 AUVs 1.5× as fast.
-#[cfg(not(target_arch = "wasm32"))]
+/// (native builds with the `parallel` feature). Smaller ones run faster on one thread than the
+/// hand-offs cost: measured on 2 cores (`cargo bench --bench sim`), 1,000 3-D point masses ran
+/// 0.79× as fast on 2 threads and 5,000 AUVs 1.5× as fast.
+#[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
 const PARALLEL_MIN_COORDS: usize = 9_000;
 
 /// Followers per parallel work item: large enough to amortise a hand-off, small enough to balance.
-#[cfg(not(target_arch = "wasm32"))]
 const PARALLEL_CHUNK: usize = 64;
 
-/// dx/dt at (t, x): q̇ → dq, plant → dq̇, controller → dν.
+/// Whether a stage of `coords` follower coordinates runs over threads.
+fn parallel(coords: usize) -> bool {
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+    return coords >= PARALLEL_MIN_COORDS && rayon::current_num_threads() > 1;
+    #[cfg(not(all(feature = "parallel", not(target_arch = "wasm32"))))]
+    {
+        let _ = coords;
+        false
+    }
+}
+
+/// How a per-follower buffer is laid out: a fixed stride, or offsets (F + 1 entries).
+#[derive(Clone, Copy)]
+enum Slots<'a> {
+    Stride(usize),
+    Offsets(&'a [usize]),
+}
+
+impl Slots<'_> {
+    fn start(&self, i: usize) -> usize {
+        match self {
+            Self::Stride(s) => i * s,
+            Self::Offsets(o) => o.get(i).or(o.last()).copied().unwrap_or(0),
+        }
+    }
+}
+
+/// Run `f` on follower ranges covering `0..nf` with each buffer cut to those followers: one call
+/// over everything, or chunks of [`PARALLEL_CHUNK`] followers over threads. `f` does the same
+/// arithmetic for every follower either way, so the bits do not depend on the split. Returns the
+/// first failure in follower order.
+fn over_followers<E: Send>(
+    nf: usize,
+    threads: bool,
+    bufs: [(&mut [f64], Slots<'_>); 3],
+    f: impl Fn(Range<usize>, [&mut [f64]; 3]) -> Result<(), E> + Sync,
+) -> Result<(), E> {
+    if !threads {
+        let [(a, _), (b, _), (c, _)] = bufs;
+        return f(0..nf, [a, b, c]);
+    }
+    let mut chunks = Vec::with_capacity(nf.div_ceil(PARALLEL_CHUNK));
+    let [(mut a, sa), (mut b, sb), (mut c, sc)] = bufs;
+    let mut start = 0;
+    while start < nf {
+        let end = (start + PARALLEL_CHUNK).min(nf);
+        let len = |s: Slots<'_>| s.start(end) - s.start(start);
+        chunks.push((
+            start..end,
+            [
+                cut(&mut a, len(sa)),
+                cut(&mut b, len(sb)),
+                cut(&mut c, len(sc)),
+            ],
+        ));
+        start = end;
+    }
+    run_chunks(chunks, &f)
+}
+
+/// The first `len` numbers of `buf`, leaving the rest in `buf`.
+fn cut<'a>(buf: &mut &'a mut [f64], len: usize) -> &'a mut [f64] {
+    let len = len.min(buf.len());
+    let (head, tail) = std::mem::take(buf).split_at_mut(len);
+    *buf = tail;
+    head
+}
+
+#[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+fn run_chunks<E: Send>(
+    chunks: Vec<(Range<usize>, [&mut [f64]; 3])>,
+    f: &(impl Fn(Range<usize>, [&mut [f64]; 3]) -> Result<(), E> + Sync),
+) -> Result<(), E> {
+    use rayon::prelude::*;
+    chunks
+        .into_par_iter()
+        .find_map_first(|(r, bufs)| f(r, bufs).err())
+        .map_or(Ok(()), Err)
+}
+
+#[cfg(not(all(feature = "parallel", not(target_arch = "wasm32"))))]
+fn run_chunks<E: Send>(
+    chunks: Vec<(Range<usize>, [&mut [f64]; 3])>,
+    f: &(impl Fn(Range<usize>, [&mut [f64]; 3]) -> Result<(), E> + Sync),
+) -> Result<(), E> {
+    chunks.into_iter().try_for_each(|(r, bufs)| f(r, bufs))
+}
+
+/// dx/dt at (t, x): q̇ → dq, the controller's rounds → dz, plants → dq̇.
 ///
-/// Two passes over the followers, as the controller's two rounds: (1) every follower's messages
-/// s_i, p_i; (2) every follower's τ_i, ν̇_i and then its plant's q̈_i. Each pass writes only its
-/// followers' slots, so on native builds large networks split each pass over threads; every value
-/// is computed by the same arithmetic in either case and a run's bits do not depend on the thread
-/// count.
+/// Two passes over the followers, as the controller's two rounds: (1) every follower's e1, ė1 and
+/// message; (2) every follower's τ_i, ż_i and then its plant's q̈_i. Each pass writes only its
+/// followers' slots, so both run through [`over_followers`], on one thread or several.
 fn rhs(
     sys: &System,
     dist: &Disturbance,
@@ -550,83 +687,70 @@ fn rhs(
     x: &[f64],
     dx: &mut [f64],
     scratch: &mut Scratch,
-) -> Result<(), SimError> {
+) -> Result<(), Failure> {
     let m = sys.dim;
     let nf = sys.models.len();
-    let n = nf * m;
-    let (q, rest) = x.split_at(n);
-    let (qd, nu) = rest.split_at(n);
+    let (q, qd, z) = sys.layout.split(x);
     fill_leaders(sys, t, scratch);
     let state = NetworkState {
         dim: m,
         q,
         qd,
-        nu,
+        z,
+        z_offsets: sys.layout.z_offsets(),
         leader_q: &scratch.leader_q,
         leader_qd: &scratch.leader_qd,
     };
-    let (dq, rest) = dx.split_at_mut(n);
-    let (dqd, dnu) = rest.split_at_mut(n);
+    let (dq, dqd, dz) = sys.layout.split_mut(dx);
     dq.copy_from_slice(qd);
     let stage = dist.stage(t);
     let sig = &mut scratch.signals;
-    #[cfg(not(target_arch = "wasm32"))]
-    if n >= PARALLEL_MIN_COORDS && rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        let c = PARALLEL_CHUNK * m;
-        (
-            sig.e1.par_chunks_mut(c),
-            sig.e1_dot.par_chunks_mut(c),
-            sig.e2.par_chunks_mut(c),
-            sig.s.par_chunks_mut(c),
-            sig.p.par_chunks_mut(c),
-        )
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(k, (e1, e1_dot, e2, s, p))| {
-                let range = k * PARALLEL_CHUNK..(k * PARALLEL_CHUNK + e1.len() / m);
-                let out = controller::MessagesMut {
-                    e1,
-                    e1_dot,
-                    e2,
-                    s,
-                    p,
-                };
-                controller::messages(&sys.topology, &sys.gains, &state, range, out);
-            });
-        let (s, p) = (&sig.s, &sig.p);
-        let failure = (
-            sig.tau.par_chunks_mut(c),
-            dnu.par_chunks_mut(c),
-            dqd.par_chunks_mut(c),
-        )
-            .into_par_iter()
-            .enumerate()
-            .find_map_first(|(k, (tau, nu_dot, qdd))| {
-                let range = k * PARALLEL_CHUNK..(k * PARALLEL_CHUNK + tau.len() / m);
-                controller::inputs(&sys.topology, &state, s, p, range.clone(), tau, nu_dot);
-                plants(sys, dist, &stage, t, &state, range, tau, qdd).err()
-            });
-        return failure.map_or(Ok(()), Err);
-    }
-    let out = controller::MessagesMut {
-        e1: &mut sig.e1,
-        e1_dot: &mut sig.e1_dot,
-        e2: &mut sig.e2,
-        s: &mut sig.s,
-        p: &mut sig.p,
-    };
-    controller::messages(&sys.topology, &sys.gains, &state, 0..nf, out);
-    controller::inputs(
-        &sys.topology,
-        &state,
-        &sig.s,
-        &sig.p,
-        0..nf,
-        &mut sig.tau,
-        dnu,
+    let stride = sig.message_stride;
+    let threads = parallel(nf * m);
+    let _ = over_followers::<std::convert::Infallible>(
+        nf,
+        threads,
+        [
+            (&mut sig.e1, Slots::Stride(m)),
+            (&mut sig.e1_dot, Slots::Stride(m)),
+            (&mut sig.messages, Slots::Stride(stride)),
+        ],
+        |range, [e1, e1_dot, messages]| {
+            let out = MessagesMut {
+                e1,
+                e1_dot,
+                messages,
+            };
+            controller::messages(&sys.topology, &sys.laws, &state, range, stride, out);
+            Ok(())
+        },
     );
-    plants(sys, dist, &stage, t, &state, 0..nf, &sig.tau, dqd)
+    let r1 = Round1 {
+        e1: &sig.e1,
+        e1_dot: &sig.e1_dot,
+        messages: &sig.messages,
+        stride,
+    };
+    over_followers(
+        nf,
+        threads,
+        [
+            (&mut sig.tau, Slots::Stride(m)),
+            (dz, Slots::Offsets(sys.layout.z_offsets())),
+            (dqd, Slots::Stride(m)),
+        ],
+        |range, [tau, z_dot, qdd]| {
+            controller::inputs(
+                &sys.topology,
+                &sys.laws,
+                &state,
+                &r1,
+                range.clone(),
+                InputsMut { tau, z_dot },
+            );
+            plants(sys, dist, &stage, t, &state, range, tau, qdd)
+        },
+    )
 }
 
 /// q̈ of the followers in `range` from their τ (`tau`, `qdd`: just those followers, range.len()·m).
@@ -638,10 +762,10 @@ fn plants(
     stage: &DisturbanceLaw,
     t: f64,
     state: &NetworkState<'_>,
-    range: std::ops::Range<usize>,
+    range: Range<usize>,
     tau: &[f64],
     qdd: &mut [f64],
-) -> Result<(), SimError> {
+) -> Result<(), Failure> {
     let m = sys.dim;
     let i0 = range.start;
     for i in range {
@@ -659,10 +783,10 @@ fn plants(
         let law = dist.for_follower(stage, i);
         model
             .acceleration(q, qd, tau, &law, qdd)
-            .map_err(|source| SimError::Model {
+            .map_err(|source| Failure {
                 t_secs: t,
-                follower: format!("#{i}"),
-                source,
+                follower: i,
+                kind: FailureKind::Model(source),
             })?;
     }
     Ok(())

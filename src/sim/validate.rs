@@ -2,11 +2,11 @@
 //! reported at once. Validation also compiles the scenario into the pieces a simulation runs on
 //! ([`Compiled`]), so there is one place that interprets the file.
 
-use super::controller::FollowerGains;
 use super::graph::{FollowerEdge, LeaderEdge, Topology};
+use super::laws::Law;
 use super::leaders::LeaderTrajectory;
 use super::models::{Auv, DoubleIntegrator, MAX_DIM, Model, TwoLinkArm};
-use super::scenario::{EdgeSpec, GainSpec, ModelSpec, MotionSpec, Scenario};
+use super::scenario::{EdgeSpec, ModelSpec, MotionSpec, Scenario};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 
@@ -52,7 +52,8 @@ impl Report {
         self.errors.is_empty()
     }
 
-    fn error(
+    /// Add an error at `field`.
+    pub fn error(
         &mut self,
         field: impl Into<String>,
         message: impl Into<String>,
@@ -61,7 +62,8 @@ impl Report {
         self.errors.push(Issue::new(field, message, fix));
     }
 
-    fn warn(
+    /// Add a warning at `field`.
+    pub fn warn(
         &mut self,
         field: impl Into<String>,
         message: impl Into<String>,
@@ -96,8 +98,8 @@ pub struct Compiled {
     pub leaders: Vec<LeaderTrajectory>,
     /// The graph.
     pub topology: Topology,
-    /// One gain set per follower.
-    pub gains: Vec<FollowerGains>,
+    /// One compiled control law per follower.
+    pub laws: Vec<Law>,
     /// Followers' q(0), F·m.
     pub q0: Vec<f64>,
     /// Followers' q̇(0), F·m.
@@ -210,48 +212,47 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
         .collect();
 
     let mut models = Vec::with_capacity(s.followers.len());
-    let mut gains = Vec::with_capacity(s.followers.len());
+    let mut laws = Vec::with_capacity(s.followers.len());
     let mut q0 = Vec::with_capacity(s.followers.len() * m);
     let mut qd0 = Vec::with_capacity(s.followers.len() * m);
-    let default_gains_ok =
-        check_gains(&mut r, "controller.gains", &s.controller.gains, m).is_some();
+    let default_law = s.controller.compile(&mut r, "controller", m);
     for (i, f) in s.followers.iter().enumerate() {
         let base = format!("followers[{i}]");
-        if let Some(model) = compile_model(&mut r, &format!("{base}.model"), &f.model, m) {
-            models.push(model);
-        }
+        let model = compile_model(&mut r, &format!("{base}.model"), &f.model, m);
         if check_vec(&mut r, &format!("{base}.q0"), &f.q0, m) {
             q0.extend_from_slice(&f.q0);
-            if matches!(f.model, ModelSpec::Auv { .. })
-                && m == 6
-                && libm::cos(f.q0[4]).abs()
-                    < libm::cos(super::simulation::PITCH_LIMIT_DEG.to_radians())
+            if let Some((k, message, fix)) =
+                model.as_ref().and_then(|p| p.initial_state_issue(&f.q0))
             {
-                r.error(format!("{base}.q0[4]"), "initial pitch is beyond ±85°, next to the Euler-angle singularity at ±90° where the AUV's kinematics break down", "start with |pitch| below 85° (1.48 rad)");
+                r.error(format!("{base}.q0[{k}]"), message, fix);
             }
         }
+        models.extend(model);
         let qd = f.qd0.clone().unwrap_or_else(|| vec![0.0; m]);
         if check_vec(&mut r, &format!("{base}.qd0"), &qd, m) {
             qd0.extend_from_slice(&qd);
         }
-        let resolved = f.gains.resolve(&s.controller.gains);
-        // Report a bad default once, at controller.gains, not again for every follower using it.
-        let own_field = if f.gains.is_empty() {
-            None
+        // A follower on the default law reuses its compiled form; a bad default is reported once,
+        // at controller.*, not again for every follower using it.
+        if f.controller.is_none() && f.gains.is_empty() {
+            laws.extend(default_law.clone());
+            continue;
+        }
+        let field = if f.gains.is_empty() {
+            format!("{base}.controller")
         } else {
-            Some(format!("{base}.gains"))
+            base.clone()
         };
-        match own_field {
-            Some(field) => {
-                if let Some(g) = check_gains(&mut r, &field, &resolved, m) {
-                    gains.push(g);
-                }
-            }
-            None if default_gains_ok => {
-                if let Some(g) = check_gains(&mut Report::default(), "", &resolved, m) {
-                    gains.push(g);
-                }
-            }
+        match s.follower_law(i) {
+            Some(Ok(spec)) => laws.extend(spec.compile(&mut r, &field, m)),
+            Some(Err(message)) => r.error(
+                format!("{base}.gains"),
+                message,
+                format!(
+                    "override only gains of the law this follower runs ({})",
+                    f.controller.as_ref().unwrap_or(&s.controller).kind()
+                ),
+            ),
             None => {}
         }
     }
@@ -261,6 +262,7 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
     }
     let topology = Topology::new(s.leaders.len(), s.followers.len(), &fe, &le);
     check_assumption5(&mut r, s, &topology);
+    check_law_neighbours(&mut r, s, &topology, &laws, m);
     if !r.is_valid() {
         return Err(r);
     }
@@ -272,7 +274,7 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
         models,
         leaders,
         topology,
-        gains,
+        laws,
         q0,
         qd0,
         equilibrium_weights,
@@ -565,102 +567,6 @@ fn params_in_range<T: serde::Serialize>(r: &mut Report, field: &str, params: &T)
     bad.is_empty()
 }
 
-/// Check gains; on success the controller's form of them.
-pub fn check_gains(r: &mut Report, field: &str, g: &GainSpec, m: usize) -> Option<FollowerGains> {
-    let before = r.errors.len();
-    let ks = g.k_s.to_dense(m);
-    match &ks {
-        None => r.error(
-            format!("{field}.k_s"),
-            format!("does not have the shape of an {m}×{m} matrix"),
-            format!("give one number, {m} diagonal entries, or {m} rows of {m}"),
-        ),
-        Some(k) if !all_finite(k) => r.error(
-            format!("{field}.k_s"),
-            "contains a non-finite number",
-            "use finite gains",
-        ),
-        Some(k) if first_huge(k).is_some() => r.error(
-            format!("{field}.k_s"),
-            format!("has an entry beyond ±{MAX_MAGNITUDE:e} (the arithmetic would overflow)"),
-            format!("use gains of magnitude at most {MAX_MAGNITUDE:e}"),
-        ),
-        Some(k) => {
-            // xᵀ k_s x > 0 for all x ⇔ the symmetric part is positive definite; its smallest
-            // eigenvalue is what the check report shows, so test that, not just a Cholesky.
-            let sym = nalgebra::DMatrix::from_fn(m, m, |a, b| 0.5 * (k[a * m + b] + k[b * m + a]));
-            let min_eig = sym
-                .symmetric_eigenvalues()
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            if min_eig.is_nan() || min_eig <= 0.0 {
-                r.error(
-                    format!("{field}.k_s"),
-                    format!(
-                        "is not positive definite (the smallest eigenvalue of its symmetric part is {min_eig:.3e})"
-                    ),
-                    "use positive diagonal entries (and small enough off-diagonal ones)",
-                );
-            } else if min_eig < MIN_POSITIVE {
-                r.error(
-                    format!("{field}.k_s"),
-                    format!(
-                        "is nearly singular (the smallest eigenvalue of its symmetric part is {min_eig:.3e} < {MIN_POSITIVE:e})"
-                    ),
-                    format!("make every eigenvalue at least {MIN_POSITIVE:e}"),
-                );
-            }
-        }
-    }
-    let chi = match g.chi.to_diagonal(m) {
-        None => {
-            r.error(
-                format!("{field}.chi"),
-                format!("must be a diagonal {m}×{m} matrix"),
-                format!("give one number or {m} diagonal entries"),
-            );
-            None
-        }
-        Some(c) if !c.iter().all(|x| x.is_finite() && *x > 0.0) => {
-            r.error(
-                format!("{field}.chi"),
-                "has an entry that is not positive and finite (χ must be positive definite)",
-                "use positive entries",
-            );
-            None
-        }
-        Some(c) if !c.iter().all(|&x| positive_in_range(x)) => {
-            r.error(
-                format!("{field}.chi"),
-                format!("has an entry outside {MIN_POSITIVE:e}..={MAX_MAGNITUDE:e}"),
-                format!("use entries between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e}"),
-            );
-            None
-        }
-        Some(c) => Some(c),
-    };
-    for (name, v) in [("alpha1", g.alpha1), ("alpha2", g.alpha2)] {
-        if !(v.is_finite() && v > 0.0) {
-            r.error(
-                format!("{field}.{name}"),
-                format!("is {v}; it must be positive"),
-                "use a positive gain (the paper's Theorem 1 asks for > 0.5)",
-            );
-        } else if !positive_in_range(v) {
-            r.error(
-                format!("{field}.{name}"),
-                format!("is {v:e}; it must be between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e}"),
-                "use a positive gain of moderate size (the paper's Theorem 1 asks for > 0.5)",
-            );
-        }
-    }
-    if r.errors.len() != before {
-        return None;
-    }
-    Some(FollowerGains::new(&ks?, &chi?, g.alpha1, g.alpha2))
-}
-
 fn compile_edges(
     r: &mut Report,
     s: &Scenario,
@@ -824,5 +730,40 @@ pub fn check_assumption5(r: &mut Report, s: &Scenario, topology: &Topology) {
             })
             .collect();
         r.warn("edges", format!("the follower graph is disconnected ({}); each part reaches a leader, so Assumption 5 holds, but the paper's conclusion assumes a connected follower graph", parts.join(" ")), "add follower–follower edges between the parts");
+    }
+}
+
+/// A law that reads its neighbours' messages (the paper's s_j, p_j) needs every follower neighbour
+/// to transmit them, i.e. to run a law of the same kind.
+pub fn check_law_neighbours(
+    r: &mut Report,
+    s: &Scenario,
+    topology: &Topology,
+    laws: &[Law],
+    m: usize,
+) {
+    let name = |i: usize| s.followers.get(i).map_or("?", |f| f.name.as_str());
+    for (i, law) in laws.iter().enumerate() {
+        let Some(kind) = law.reads_messages_of(m) else {
+            continue;
+        };
+        let Some(&(j, _)) = topology
+            .follower_neighbors(i)
+            .iter()
+            .find(|&&(j, _)| laws.get(j).is_some_and(|l| l.kind() != kind))
+        else {
+            continue;
+        };
+        let other = laws.get(j).map_or("?", |l| l.kind());
+        r.error(
+            format!("followers[{i}].controller"),
+            format!(
+                "{} runs the {kind} law, which needs what its neighbour {} transmits under the {kind} law; {} runs {other}",
+                name(i),
+                name(j),
+                name(j)
+            ),
+            format!("give {} the {kind} law too, or remove the edge between them", name(j)),
+        );
     }
 }

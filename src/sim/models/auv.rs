@@ -18,6 +18,16 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 /// fired, so the run reported a vague divergence instead of the singularity.
 pub const PITCH_COS_MIN: f64 = 1e-2;
 
+/// A run stops when an AUV's pitch passes ±85° [deg]. The Euler-angle kinematics are singular at
+/// ±90° and M* = J⁻ᵀMJ⁻¹ grows like 1/cos²θ, so beyond this a fixed 1 ms RK4 step overflows before
+/// the pitch ever lands near 90°: stopping here names the cause instead of a vague divergence.
+pub const PITCH_LIMIT_DEG: f64 = 85.0;
+
+/// A step that fails while an AUV's pitch is beyond this [deg] at the step's start is blamed on that
+/// AUV: near ±90° its M* is so stiff that a step overflows (or a neighbour's stage state goes wild)
+/// before its own pitch reaches [`PITCH_LIMIT_DEG`].
+pub const PITCH_BLAME_DEG: f64 = 80.0;
+
 /// REMUS 100 hull: semi-major axis of the prolate spheroid (half the length 1.6 m) [m].
 const REMUS_SEMI_AXIS_A: f64 = 0.8;
 /// REMUS 100 hull: semi-minor axis (half the diameter 0.19 m) [m].
@@ -379,6 +389,31 @@ struct BodyMatrices {
 }
 
 impl Auv {
+    /// `(|cos θ|, the error)` when the pitch θ = q[4] is beyond `limit_deg`; `None` otherwise, and
+    /// for |θ| > π, which no sane step reaches from below 85° (that is a divergence, see [`Self::garbage`]).
+    pub fn pitch_guard(q: &[f64], limit_deg: f64) -> Option<(f64, ModelError)> {
+        let th = *q.get(4)?;
+        if th.abs() > std::f64::consts::PI {
+            return None;
+        }
+        let c = libm::cos(th).abs();
+        (c < libm::cos(limit_deg.to_radians())).then(|| {
+            (
+                c,
+                ModelError::PitchSingularity {
+                    pitch_deg: th.to_degrees(),
+                },
+            )
+        })
+    }
+
+    /// Why `q` cannot come from one sane step: the pitch left [−π, π].
+    pub fn garbage(q: &[f64]) -> Option<&'static str> {
+        q.get(4)
+            .is_some_and(|th| th.abs() > std::f64::consts::PI)
+            .then_some("pitch θ jumped past ±180° within one step")
+    }
+
     /// Precompute `M = M_RB + M_A` and `M⁻¹`; `Err(SingularInertia)` if `M` is not finite and SPD.
     /// The other parameters are not checked here: validate them with [`AuvParams::invalid_fields`].
     pub fn new(params: AuvParams) -> Result<Self, ModelError> {

@@ -89,6 +89,22 @@ pub enum ModelError {
     SingularInertia,
 }
 
+/// How strictly [`Model::guard`] judges a state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Guard {
+    /// Past this the run stops with the model's error.
+    Stop,
+    /// Past this a failed step is blamed on this follower.
+    Blame,
+}
+
+impl ModelError {
+    /// Whether this is a coordinate singularity (which names its follower as the cause).
+    pub fn is_singularity(&self) -> bool {
+        matches!(self, Self::PitchSingularity { .. })
+    }
+}
+
 /// One follower's plant. Static dispatch over the three model kinds keeps the hot loop free of vtables.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Model {
@@ -138,6 +154,46 @@ impl Model {
             Self::TwoLinkArm(p) => Ok(p.el_terms(q, qd)),
             Self::Auv(p) => p.el_terms(q, qd),
         }
+    }
+
+    /// `(margin, error)` when `q` is past this model's guard at `level`: the run stops (`Stop`) or a
+    /// failed step is blamed on this follower (`Blame`). A smaller margin is closer to the
+    /// singularity. Only the AUV has one (pitch ±90°, guarded at 85° and blamed from 80°).
+    pub fn guard(&self, q: &[f64], level: Guard) -> Option<(f64, ModelError)> {
+        match self {
+            Self::Auv(_) => Auv::pitch_guard(
+                q,
+                match level {
+                    Guard::Stop => auv::PITCH_LIMIT_DEG,
+                    Guard::Blame => auv::PITCH_BLAME_DEG,
+                },
+            ),
+            _ => None,
+        }
+    }
+
+    /// What is wrong with a finite `q` that no sane step can produce (AUV: pitch past ±180°).
+    pub fn garbage(&self, q: &[f64]) -> Option<&'static str> {
+        match self {
+            Self::Auv(_) => Auv::garbage(q),
+            _ => None,
+        }
+    }
+
+    /// A problem with `q0` as an initial state: `(coordinate, message, fix)`.
+    pub fn initial_state_issue(&self, q0: &[f64]) -> Option<(usize, String, String)> {
+        // Judged by |cos θ| alone (also beyond ±π): a start next to any ±90° + k·180° is refused.
+        let pitch = q0
+            .get(4)
+            .copied()
+            .filter(|_| matches!(self, Self::Auv(_)))?;
+        (libm::cos(pitch).abs() < libm::cos(auv::PITCH_LIMIT_DEG.to_radians())).then(|| {
+            (
+                4,
+                format!("initial pitch is beyond ±{}°, next to the Euler-angle singularity at ±90° where the AUV's kinematics break down", auv::PITCH_LIMIT_DEG),
+                format!("start with |pitch| below {}° ({:.2} rad)", auv::PITCH_LIMIT_DEG, auv::PITCH_LIMIT_DEG.to_radians()),
+            )
+        })
     }
 
     /// Short human name of the model kind.

@@ -393,6 +393,7 @@ fn generate(spec: &SwarmSpec, leader_every: usize, limit_degree: bool) -> Scenar
                 model: model_spec,
                 q0: pad(&p[..gd], m),
                 qd0: None,
+                controller: None,
                 gains: GainOverride::default(),
             }
         })

@@ -1,0 +1,145 @@
+//! Sliding-mode baseline: τ_i = −k_s,i e2_i − β_i Sgn(e2_i), e2_i = ė1_i + α1_i e1_i.
+//!
+//! One hop, no internal state, nothing transmitted. Discontinuous: it rejects a bounded
+//! disturbance when β exceeds its bound, and under a fixed step it chatters (τ switches sign at
+//! the step rate), which the comparison's total-variation column measures.
+
+use super::super::scenario::MatrixSpec;
+use super::super::validate::Report;
+use super::{Condition, ControlLaw, Errors, Guarantee, Inbox, gains, head, sgn};
+use serde::{Deserialize, Serialize};
+
+/// The sliding-mode gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlidingModeGains {
+    /// k_s: positive-definite gain on e2 (a number, a diagonal or a full matrix).
+    pub k_s: MatrixSpec,
+    /// β: positive diagonal switching gain [N, N·m].
+    pub beta: MatrixSpec,
+    /// α1 > 0: weight of e1 in e2 = ė1 + α1 e1 [1/s].
+    pub alpha1: f64,
+}
+
+/// The sliding-mode law as written in a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlidingModeSpec {
+    /// Gains (required).
+    pub gains: SlidingModeGains,
+}
+
+impl SlidingModeSpec {
+    /// The tuned baseline of the `paper-vs-baselines` preset for dimension `m`.
+    pub fn default_for_dim(m: usize) -> Self {
+        Self {
+            gains: SlidingModeGains {
+                k_s: MatrixSpec::Diagonal(vec![150.0, 150.0, 150.0, 1.0, 5.0, 70.0]).truncated(m),
+                beta: MatrixSpec::Diagonal(vec![20.0, 20.0, 20.0, 1.0, 1.0, 1.0]).truncated(m),
+                alpha1: 0.2,
+            },
+        }
+    }
+
+    /// Gains that are matrices (a single number means c·I).
+    pub const MATRIX_GAINS: &'static [&'static str] = &["k_s", "beta"];
+
+    /// Slider range of a gain.
+    pub fn gain_range(name: &str) -> std::ops::RangeInclusive<f64> {
+        match name {
+            "alpha1" => 0.01..=10.0,
+            _ => 0.001..=1000.0,
+        }
+    }
+
+    /// Check the gains for dimension `m` (errors under `{field}.gains.*`).
+    pub fn compile(&self, r: &mut Report, field: &str, m: usize) -> Option<SlidingModeLaw> {
+        let g = &self.gains;
+        let f = |n: &str| format!("{field}.gains.{n}");
+        let k_s = gains::positive_definite(r, &f("k_s"), &g.k_s, m);
+        let beta = gains::positive_diagonal(r, &f("beta"), &g.beta, m);
+        let a1 = gains::positive(r, &f("alpha1"), g.alpha1, "use a positive gain such as 0.2");
+        let k_s = k_s?;
+        Some(SlidingModeLaw {
+            diagonal: gains::is_diagonal(&k_s, m),
+            k_s,
+            beta: beta?,
+            alpha1: a1?,
+        })
+    }
+}
+
+/// The sliding-mode law compiled for one follower.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlidingModeLaw {
+    /// k_s, m×m row-major.
+    pub k_s: Vec<f64>,
+    /// Diagonal of β.
+    pub beta: Vec<f64>,
+    /// α1 [1/s].
+    pub alpha1: f64,
+    diagonal: bool,
+}
+
+impl ControlLaw for SlidingModeLaw {
+    fn internal_dim(&self, _m: usize) -> usize {
+        0
+    }
+
+    fn message_dim(&self, _m: usize) -> usize {
+        0
+    }
+
+    fn transmit<const M: usize>(&self, _e: &Errors<M>, _message: &mut [f64]) {}
+
+    #[inline(always)]
+    fn input<const M: usize>(
+        &self,
+        e: &Errors<M>,
+        _own: &[f64],
+        _inbox: &Inbox<'_>,
+        _z: &[f64],
+        tau: &mut [f64; M],
+        _z_dot: &mut [f64],
+    ) {
+        let mut e2 = [0.0; M];
+        for k in 0..M {
+            e2[k] = e.e1_dot[k] + self.alpha1 * e.e1[k];
+        }
+        let ks = gains::apply(&self.k_s, self.diagonal, &e2);
+        let beta = head::<M>(&self.beta);
+        for k in 0..M {
+            tau[k] = -ks[k] - beta[k] * sgn(e2[k]);
+        }
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        let m = self.beta.len();
+        let k_min = gains::min_symmetric_eigenvalue(&self.k_s, m);
+        let beta_min = self.beta.iter().copied().fold(f64::INFINITY, f64::min);
+        Guarantee {
+            law: "sliding_mode",
+            summary: "Classical sliding mode on e2: reaches e2 = 0 (and so the hull) if β exceeds the bound of the disturbance and model terms seen through the network, which the scenario does not give. Discontinuous: under a fixed step it chatters at the step rate.".into(),
+            conditions: vec![
+                Condition {
+                    name: "k_s positive definite".into(),
+                    holds: Some(k_min > 0.0),
+                    value: Some(k_min),
+                    detail: format!("λ_min(k_s) = {k_min:.4}"),
+                },
+                Condition {
+                    name: "β above the disturbance bound".into(),
+                    holds: None,
+                    value: Some(beta_min),
+                    detail: format!("needs λ_min(β) = {beta_min:.4} above the bound of d and of the unmodelled terms (not computable from the scenario)"),
+                },
+                Condition {
+                    name: "continuous control".into(),
+                    holds: Some(false),
+                    value: None,
+                    detail: "τ switches with Sgn(e2): expect chattering under a fixed step".into(),
+                },
+            ],
+        }
+    }
+}
