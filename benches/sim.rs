@@ -1,6 +1,6 @@
 //! Benchmark table: the paper preset (60 s at dt = 1 ms) and follower-steps per second on
 //! sparse random connected networks of 10 … 100,000 followers, on one thread and on all. Run with
-//! `cargo bench --no-default-features --bench sim` (release build). Prints a Markdown table;
+//! `cargo bench --no-default-features --features parallel --bench sim` (release build). Prints a Markdown table;
 //! timings vary with machine load, so compare rows of one run, not numbers across runs.
 
 use containment::sim::presets::{self, SwarmModel};

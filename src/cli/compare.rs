@@ -138,14 +138,12 @@ fn write_files(
         &out.join("compare_e1.svg"),
         "Containment error ‖E1‖ per variant",
         "‖E1‖",
-        true,
         &series(|s| s.e1_norm),
     )?;
     overlay(
         &out.join("compare_hull_distance.svg"),
         "Largest distance to the leaders' hull per variant",
         "max_i dist(q_i, hull) in R^m",
-        true,
         &series(|s| s.max_hull_distance()),
     )?;
     Ok(())
@@ -202,12 +200,11 @@ pub fn variant_rgb(k: usize) -> (u8, u8, u8) {
     VARIANT_RGB[k % VARIANT_RGB.len()]
 }
 
-/// One figure: a line per variant over time, the y axis logarithmic when `log`.
+/// One figure: a line per variant over time on a logarithmic y axis (both overlays span decades).
 fn overlay(
     path: &Path,
     title: &str,
     y_label: &str,
-    log: bool,
     series: &[(String, Vec<(f64, f64)>)],
 ) -> anyhow::Result<()> {
     let mut svg = String::new();
@@ -216,7 +213,7 @@ fn overlay(
         root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
         let all = series.iter().flat_map(|(_, p)| p.iter());
         let t_max = all.clone().map(|p| p.0).fold(0.0, f64::max).max(1e-9);
-        let ys: Vec<f64> = all.map(|p| p.1).filter(|y| !log || *y > 0.0).collect();
+        let ys: Vec<f64> = all.map(|p| p.1).filter(|y| *y > 0.0).collect();
         let (mut lo, mut hi) = ys
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
@@ -236,54 +233,32 @@ fn overlay(
             let (r, g, b) = variant_rgb(k);
             RGBColor(r, g, b).stroke_width(2)
         };
-        if log {
-            let (lo, hi) = (
-                10f64.powf(lo.max(1e-300).log10().floor()),
-                10f64.powf(hi.log10().ceil()),
-            );
-            let mut ch = chart
-                .build_cartesian_2d(0.0..t_max, (lo..hi.max(lo * 10.0)).log_scale())
-                .map_err(|e| err(&e))?;
-            ch.configure_mesh()
-                .x_desc("t [s]")
-                .y_desc(y_label)
-                .y_label_formatter(&|v| decade_label(*v))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(|e| err(&e))?;
-            for (k, (name, pts)) in series.iter().enumerate() {
-                let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1 > 0.0).collect();
-                ch.draw_series(LineSeries::new(pts, style(k)))
-                    .map_err(|e| err(&e))?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style(k)));
-            }
-            ch.configure_series_labels()
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| err(&e))?;
-        } else {
-            let mut ch = chart
-                .build_cartesian_2d(0.0..t_max, lo..hi.max(lo + 1e-9))
-                .map_err(|e| err(&e))?;
-            ch.configure_mesh()
-                .x_desc("t [s]")
-                .y_desc(y_label)
-                .draw()
-                .map_err(|e| err(&e))?;
-            for (k, (name, pts)) in series.iter().enumerate() {
-                ch.draw_series(LineSeries::new(pts.iter().copied(), style(k)))
-                    .map_err(|e| err(&e))?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style(k)));
-            }
-            ch.configure_series_labels()
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| err(&e))?;
+        let (lo, hi) = (
+            10f64.powf(lo.max(1e-300).log10().floor()),
+            10f64.powf(hi.log10().ceil()),
+        );
+        let mut ch = chart
+            .build_cartesian_2d(0.0..t_max, (lo..hi.max(lo * 10.0)).log_scale())
+            .map_err(|e| err(&e))?;
+        ch.configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(y_label)
+            .y_label_formatter(&|v| decade_label(*v))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (k, (name, pts)) in series.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1 > 0.0).collect();
+            ch.draw_series(LineSeries::new(pts, style(k)))
+                .map_err(|e| err(&e))?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style(k)));
         }
+        ch.configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
     std::fs::write(path, svg).with_context(|| format!("writing {}", path.display()))
