@@ -2,7 +2,8 @@
 //! networks of uncertain Euler–Lagrange systems (Klotz, Cheng & Dixon, IJRNC 2016).
 //!
 //! [`sim`] is the pure simulation core; [`digest`] fingerprints runs bit for bit; [`fuzz`] drives
-//! arbitrary scenario bytes through the core; `cli` writes CSV/SVG/JSON (native only); `app` is
+//! arbitrary scenario bytes through the core; [`palette`] holds the colours the figures and the
+//! app share; `cli` writes CSV/SVG/JSON (native only); `app` is
 //! the eframe/egui + wgpu visualiser (feature `app`).
 
 #[cfg(feature = "app")]
@@ -10,6 +11,7 @@ pub mod app;
 pub mod digest;
 pub mod export;
 pub mod fuzz;
+pub mod palette;
 pub mod sim;
 
 #[cfg(not(target_arch = "wasm32"))]

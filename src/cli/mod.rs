@@ -1,5 +1,6 @@
-//! The headless command line: `run`, `check`, `presets`, `export`. Writes trajectory.csv,
-//! summary.json and the paper's figures as SVG. Exit codes: 0 ok, 2 invalid input, 3 diverged.
+//! The headless command line: `run`, `figures`, `check`, `presets`, `export`. Writes
+//! trajectory.csv, summary.json and the paper's figures (SVG, PDF, PNG); `figures` re-draws them
+//! from a run directory. Exit codes: 0 ok, 2 invalid input, 3 diverged.
 
 pub mod figures;
 
@@ -31,7 +32,7 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Run a scenario and write trajectory.csv, summary.json and fig2–fig5 SVGs into --out.
+    /// Run a scenario and write trajectory.csv, summary.json and figs. 2–5 into --out.
     Run {
         /// A preset name (see `containment presets`) or a scenario file (.toml or .json).
         scenario: String,
@@ -47,6 +48,18 @@ pub enum Command {
         /// Override the disturbance seed.
         #[arg(long)]
         seed: Option<u64>,
+        /// How the figures are written.
+        #[command(flatten)]
+        figures: FigureArgs,
+    },
+    /// Re-draw figs. 2–5 from the trajectory.csv and summary.json of an earlier `run --out DIR`
+    /// (no simulation), into DIR.
+    Figures {
+        /// The --out directory of an earlier `containment run`.
+        dir: PathBuf,
+        /// How the figures are written.
+        #[command(flatten)]
+        figures: FigureArgs,
     },
     /// Validate a scenario and print L_B's eigenvalues, Lemma 1's weights and the gain conditions.
     Check {
@@ -66,6 +79,32 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Options shared by `run` and `figures` that shape the figure files.
+#[derive(clap::Args, Debug, Clone)]
+pub struct FigureArgs {
+    /// Figure formats, comma-separated: svg, pdf (fonts embedded), png.
+    #[arg(long = "figures", value_name = "FORMATS", default_value = "svg", value_parser = figures::parse_formats)]
+    pub formats: figures::Formats,
+    /// Resolution of PNG figures [pixels per inch], 10 to 2400.
+    #[arg(long, default_value = "300", value_parser = figures::parse_dpi, allow_hyphen_values = true)]
+    pub dpi: f64,
+    /// Figure size: WIDTH or WIDTHxHEIGHT with units in, mm, cm, pt or px, e.g. 3.5in (one
+    /// column) or 180mmx120mm (default: 800px wide, height ¾ of the width; Fig. 4 grows with its panels).
+    #[arg(long, value_parser = figures::parse_figure_size, allow_hyphen_values = true)]
+    pub figure_size: Option<figures::FigureSize>,
+}
+
+impl FigureArgs {
+    /// The options for [`figures::write_all`].
+    pub fn options(&self) -> figures::FigureOptions {
+        figures::FigureOptions {
+            formats: self.formats,
+            dpi: self.dpi,
+            size: self.figure_size.unwrap_or_default(),
+        }
+    }
 }
 
 /// An error that maps to an exit code.
@@ -179,6 +218,7 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
             t_end,
             dt,
             seed,
+            figures,
         } => {
             let mut s = load_scenario(&scenario).map_err(invalid)?;
             if let Some(t) = t_end {
@@ -190,7 +230,18 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
             if let Some(seed) = seed {
                 s.seed = seed;
             }
-            run(&s, &out)
+            let opts = figures.options();
+            // Refused before simulating: a PNG that would not fit in memory.
+            opts.check_png_budget(None).map_err(invalid)?;
+            run(&s, &out, &opts)
+        }
+        Command::Figures { dir, figures } => {
+            let opts = figures.options();
+            opts.check_png_budget(None).map_err(invalid)?;
+            let data = figures::FigureData::read_run_dir(&dir).map_err(invalid)?;
+            figures::write_all(&data, &dir, &opts).map_err(|e| CliError { code: 1, error: e })?;
+            eprintln!("wrote the figures of {}", dir.display());
+            Ok(())
         }
     }
 }
@@ -248,7 +299,7 @@ fn check_text(r: &check::CheckReport) -> String {
     out
 }
 
-fn run(s: &Scenario, out: &Path) -> Result<(), CliError> {
+fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), CliError> {
     let mut run = Run::new(s, crate::sim::run::DEFAULT_HISTORY_BYTES)
         .map_err(|r| invalid(anyhow::anyhow!("invalid scenario:\n{r}")))?;
     for w in run.sim().warnings() {
@@ -288,7 +339,7 @@ fn run(s: &Scenario, out: &Path) -> Result<(), CliError> {
         let json_path = out.join("summary.json");
         std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
             .with_context(|| format!("writing {}", json_path.display()))?;
-        figures::write_all(&run, out)?;
+        figures::write_run(&run, out, opts)?;
         Ok(())
     };
     write().map_err(|e| CliError { code: 1, error: e })?;

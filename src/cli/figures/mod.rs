@@ -1,17 +1,32 @@
-//! SVG figures of a run, after the paper's Figs. 2–5: top and front views with the projection of
+//! Figures of a run, after the paper's Figs. 2–5: top and front views with the projection of
 //! the leaders' convex hull at labelled instants (Figs. 2, 3), the containment errors e₁ per
-//! coordinate (Fig. 4) and the control effort (Fig. 5).
+//! coordinate (Fig. 4) and the control effort (Fig. 5); plus [`time_series_figure`], the generic
+//! "several coloured lines against time" figure other commands reuse.
 //!
-//! Each figure is drawn with plotters' SVG backend into a string and written in one go. Text is
-//! plain SVG `<text>` (no font files are read). Series are thinned so files stay small for long
-//! runs: time series keep the minimum and maximum of each bucket (about two points per pixel
-//! column), paths are strided to at most [`MAX_POINTS`] points. Non-finite values are skipped.
-//! Follower `i` has the same colour in all four figures.
+//! Data flow: a [`FigureData`] (from a live run or read back from trajectory.csv, [`data`]) is
+//! drawn with plotters' SVG backend into a string; [`output`] writes it as SVG and converts the
+//! same SVG to PDF and PNG. Layout is in CSS pixels (1/96 in) with fonts and line widths fixed
+//! in physical units, so a narrower `--figure-size` shrinks the plots, not the text. plotters
+//! only knows whole pixels, so everything is drawn on a canvas [`SUB`] times finer and the root
+//! `viewBox` scales it back: geometry lands on 1/20 px and zoomed-in paths are smooth.
+//! Series are thinned so files stay small for long runs: time series keep per-column extremes,
+//! paths are simplified to well under a pixel and strided to at most [`MAX_POINTS`] points.
+//! Non-finite values are skipped. Follower `i` has the same colour (from [`crate::palette`]) in
+//! all figures and in the app.
 
+pub mod data;
+pub mod output;
+
+pub use crate::palette::follower_rgb;
+pub use data::{FigureData, FigureSample};
+pub use output::{
+    FigureOptions, FigureSize, Formats, parse_dpi, parse_figure_size, parse_formats, svg_to_pdf,
+    svg_to_png, write_figure,
+};
+
+use crate::palette;
 use crate::sim::Run;
 use crate::sim::hull::hull_2d;
-use crate::sim::metrics::{Sample, coordinate_names};
-use anyhow::Context as _;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -20,28 +35,32 @@ use std::path::Path;
 
 /// Most points per drawn series.
 pub const MAX_POINTS: usize = 2000;
+/// File stems of Figs. 2–5, in order.
+pub const FIGURE_STEMS: [&str; 4] = ["fig2_top", "fig3_front", "fig4_errors", "fig5_effort"];
+/// Canvas units per CSS pixel: plotters rounds every coordinate to a whole unit, i.e. 1/20 px.
+pub const SUB: i32 = 20;
 /// Followers named in a legend; the rest are summarised as "+N more".
 const LEGEND_MAX: usize = 10;
-/// Figure width [px].
-const W: u32 = 800;
-/// Default figure height [px].
-const H: u32 = 600;
-/// Width of the legend column of Figs. 2 and 3 [px].
-const LEGEND_W: u32 = 150;
+/// Below this width [px] the legend of Figs. 2 and 3 moves from a right-hand column to rows on top.
+const NARROW_PX: f64 = 600.0;
 /// Height of the title band [px].
-const TITLE_H: i32 = 34;
-/// Height of one row of a horizontal legend [px].
-const LEGEND_ROW_H: i32 = 22;
+const TITLE_H: f64 = 34.0;
+/// Height of one row of a legend [px].
+const LEGEND_ROW_H: f64 = 22.0;
+/// Smallest height of one panel row of Fig. 4 when the height is not given [px].
+const FIG4_ROW_H: f64 = 200.0;
 
-const FONT: &str = "sans-serif";
-// plotters sizes; the SVG font-size is size / 1.24.
-const TITLE_SIZE: f64 = 20.0;
-const DESC_SIZE: f64 = 18.0;
-const TICK_SIZE: f64 = 15.0;
-const LEGEND_SIZE: f64 = 15.0;
-const NOTE_SIZE: f64 = 14.0;
+/// Font families in order: the shipped font first (the PDF and PNG use only it).
+const FONT: &str = "Noto Sans, DejaVu Sans, sans-serif";
+/// Font sizes [pt], the same in every figure.
+const TITLE_PT: f64 = 12.0;
+const DESC_PT: f64 = 10.0;
+const TICK_PT: f64 = 9.0;
+const LEGEND_PT: f64 = 9.0;
+const NOTE_PT: f64 = 8.5;
 
-const LEADER_GREY: RGBColor = RGBColor(150, 150, 150);
+const LEADER_GREY: RGBColor = rgb(palette::LEADER_RGB);
+const HULL_BLACK: RGBColor = rgb(palette::HULL_RGB);
 const GRID_GREY: RGBColor = RGBColor(228, 228, 228);
 const BAND_GREY: RGBColor = RGBColor(232, 232, 232);
 const AXIS_GREY: RGBColor = RGBColor(90, 90, 90);
@@ -51,27 +70,75 @@ type Res<T = ()> = Result<T, DrawingAreaErrorKind<std::io::Error>>;
 type LinChart<'a, 'b> =
     ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// Write fig2_top.svg, fig3_front.svg, fig4_errors.svg and fig5_effort.svg into `dir`.
+const fn rgb([r, g, b]: [u8; 3]) -> RGBColor {
+    RGBColor(r, g, b)
+}
+
+/// CSS pixels to canvas units.
+fn u(px: f64) -> i32 {
+    (px * f64::from(SUB)).round() as i32
+}
+
+/// A line width [px] in canvas units (never 0, which plotters would not draw).
+fn uw(px: f64) -> u32 {
+    u(px).max(1) as u32
+}
+
+/// plotters' font size for `pt` points on the canvas (its SVG backend writes size / 1.24).
+fn font_size(pt: f64) -> f64 {
+    pt * PX_PER_PT * f64::from(SUB) * 1.24
+}
+
+/// CSS pixels per point.
+const PX_PER_PT: f64 = 96.0 / 72.0;
+
+/// The canvas of one figure [canvas units].
+#[derive(Clone, Copy, Debug)]
+struct Page {
+    w: i32,
+    h: i32,
+}
+
+impl Page {
+    fn new(width_px: f64, height_px: f64) -> Self {
+        Self {
+            w: u(width_px).max(1),
+            h: u(height_px).max(1),
+        }
+    }
+
+    fn dim(self) -> (u32, u32) {
+        (self.w as u32, self.h as u32)
+    }
+
+    fn width_px(self) -> f64 {
+        f64::from(self.w) / f64::from(SUB)
+    }
+}
+
+/// The SVG's root with its physical size in points (the viewBox keeps the canvas units).
+fn finish_svg(svg: String, page: Page) -> String {
+    let (cw, ch) = page.dim();
+    let plotters_root = format!("<svg width=\"{cw}\" height=\"{ch}\" ");
+    let pt = |units: u32| {
+        let s = format!("{:.3}", f64::from(units) / f64::from(SUB) / PX_PER_PT);
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    };
+    let root = format!("<svg width=\"{}pt\" height=\"{}pt\" ", pt(cw), pt(ch));
+    match svg.strip_prefix(&plotters_root) {
+        Some(rest) => root + rest,
+        // plotters always starts so; were it not to, the figure is still valid, only unscaled.
+        None => svg,
+    }
+}
+
+/// Write Figs. 2–5 of `data` into `dir` in the formats of `opts`.
 ///
 /// Every figure is attempted; an error names the ones that could not be written.
-pub fn write_all(run: &Run, dir: &Path) -> anyhow::Result<()> {
-    let f = Fig::new(run);
-    type Render = fn(&Fig, &mut String) -> Res;
-    let figures: [(&str, Render); 4] = [
-        ("fig2_top.svg", fig2),
-        ("fig3_front.svg", fig3),
-        ("fig4_errors.svg", fig4),
-        ("fig5_effort.svg", fig5),
-    ];
+pub fn write_all(data: &FigureData, dir: &Path, opts: &FigureOptions) -> anyhow::Result<()> {
     let mut failed = Vec::new();
-    for (name, render) in figures {
-        let path = dir.join(name);
-        let mut svg = String::new();
-        let result = render(&f, &mut svg)
-            .map_err(|e| anyhow::anyhow!("drawing {name}: {e}"))
-            .and_then(|()| {
-                std::fs::write(&path, &svg).with_context(|| format!("writing {}", path.display()))
-            });
+    for (stem, svg) in render_all(data, &opts.size) {
+        let result = svg.and_then(|svg| write_figure(dir, stem, &svg, opts));
         if let Err(e) = result {
             failed.push(format!("{e:#}"));
         }
@@ -81,6 +148,32 @@ pub fn write_all(run: &Run, dir: &Path) -> anyhow::Result<()> {
     } else {
         Err(anyhow::anyhow!("figures: {}", failed.join("; ")))
     }
+}
+
+/// Write Figs. 2–5 of a live run (what `containment run` does).
+pub fn write_run(run: &Run, dir: &Path, opts: &FigureOptions) -> anyhow::Result<()> {
+    write_all(&FigureData::from_run(run), dir, opts)
+}
+
+/// The SVG text of Figs. 2–5, paired with their file stems ([`FIGURE_STEMS`] order).
+pub fn render_all(
+    data: &FigureData,
+    size: &FigureSize,
+) -> Vec<(&'static str, anyhow::Result<String>)> {
+    let f = Fig::new(data, *size);
+    type Render = fn(&Fig, &mut String) -> Res<Page>;
+    let figures: [Render; 4] = [fig2, fig3, fig4, fig5];
+    FIGURE_STEMS
+        .iter()
+        .zip(figures)
+        .map(|(&stem, render)| {
+            let mut svg = String::new();
+            let result = render(&f, &mut svg)
+                .map(|page| finish_svg(svg, page))
+                .map_err(|e| anyhow::anyhow!("drawing {stem}: {e}"));
+            (stem, result)
+        })
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -127,40 +220,29 @@ fn with_unit(label: &str, unit: &str) -> String {
     }
 }
 
-/// What the figures need from a run.
+/// What the figures need, with the layout choices that follow from it.
 struct Fig<'a> {
-    s: &'a [Sample],
+    s: &'a [FigureSample],
     m: usize,
     nf: usize,
     nl: usize,
     coords: Vec<Coord>,
-    followers: Vec<String>,
+    followers: &'a [String],
     /// Joint-space scenario (τ is a joint torque [N·m]).
     joint: bool,
     /// Recorded time span [s] (never empty).
     t_range: (f64, f64),
     /// Sample indices of the labelled instants of Figs. 2 and 3.
     instants: Vec<usize>,
+    size: FigureSize,
 }
 
 impl<'a> Fig<'a> {
-    fn new(run: &'a Run) -> Self {
-        let sim = run.sim();
-        let s = run.recorder().samples();
-        let (m, nf, nl) = (sim.dim(), sim.num_followers(), sim.num_leaders());
-        let names = coordinate_names(sim);
-        let coords: Vec<Coord> = (0..m)
-            .map(|c| Coord::new(names.get(c).copied().unwrap_or("q"), m))
-            .collect();
-        let joint = names.first().is_some_and(|n| n.starts_with('q'));
-        let followers = (0..nf)
-            .map(|i| {
-                sim.scenario()
-                    .followers
-                    .get(i)
-                    .map_or_else(|| format!("F{}", i + 1), |f| f.name.clone())
-            })
-            .collect();
+    fn new(d: &'a FigureData, size: FigureSize) -> Self {
+        let s = &d.samples[..];
+        let (m, nf, nl) = (d.coordinates.len(), d.followers.len(), d.leaders.len());
+        let coords: Vec<Coord> = d.coordinates.iter().map(|n| Coord::new(n, m)).collect();
+        let joint = d.coordinates.first().is_some_and(|n| n.starts_with('q'));
         let times: Vec<f64> = s
             .iter()
             .map(|x| x.t_secs)
@@ -178,33 +260,50 @@ impl<'a> Fig<'a> {
             nf,
             nl,
             coords,
-            followers,
+            followers: &d.followers,
             joint,
             t_range,
             instants,
+            size,
         }
     }
 
-    fn follower(&self, s: &Sample, i: usize, c: usize) -> f64 {
-        s.follower_q(i, self.m).get(c).copied().unwrap_or(f64::NAN)
+    /// The page of a figure whose natural height is `natural_px` when no height was asked for.
+    fn page(&self, natural_px: f64) -> Page {
+        Page::new(
+            self.size.width_px,
+            self.size.height_px.unwrap_or(natural_px),
+        )
     }
 
-    fn leader(&self, s: &Sample, l: usize, c: usize) -> f64 {
+    /// The page of a figure with the default ¾ aspect ratio.
+    fn default_page(&self) -> Page {
+        self.page(self.size.width_px * 0.75)
+    }
+
+    fn follower(&self, s: &FigureSample, i: usize, c: usize) -> f64 {
+        s.follower_q
+            .get(i * self.m + c)
+            .copied()
+            .unwrap_or(f64::NAN)
+    }
+
+    fn leader(&self, s: &FigureSample, l: usize, c: usize) -> f64 {
         s.leader_q.get(l * self.m + c).copied().unwrap_or(f64::NAN)
     }
 
-    fn equilibrium(&self, s: &Sample, i: usize, c: usize) -> f64 {
+    fn equilibrium(&self, s: &FigureSample, i: usize, c: usize) -> f64 {
         s.equilibrium_q
             .get(i * self.m + c)
             .copied()
             .unwrap_or(f64::NAN)
     }
 
-    fn e1(&self, s: &Sample, i: usize, c: usize) -> f64 {
+    fn e1(&self, s: &FigureSample, i: usize, c: usize) -> f64 {
         s.e1.get(i * self.m + c).copied().unwrap_or(f64::NAN)
     }
 
-    fn e1_follower_norm(&self, s: &Sample, i: usize) -> f64 {
+    fn e1_follower_norm(&self, s: &FigureSample, i: usize) -> f64 {
         match s.e1.get(i * self.m..(i + 1) * self.m) {
             Some(v) => v.iter().map(|x| x * x).sum::<f64>().sqrt(),
             None => f64::NAN,
@@ -212,18 +311,18 @@ impl<'a> Fig<'a> {
     }
 
     /// `(t, value(sample))` over the whole run, non-finite points dropped.
-    fn series(&self, value: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    fn series(&self, value: impl Fn(&FigureSample) -> f64) -> Vec<(f64, f64)> {
         finite(self.s.iter().map(|s| (s.t_secs, value(s))))
     }
 
     /// Path `(value_a, value_b)` over the run, non-finite points dropped.
-    fn path(&self, value: impl Fn(&Sample) -> (f64, f64)) -> Vec<(f64, f64)> {
+    fn path(&self, value: impl Fn(&FigureSample) -> (f64, f64)) -> Vec<(f64, f64)> {
         finite(self.s.iter().map(value))
     }
 }
 
 /// 4–6 instants evenly over `[t0, t1]`: a round step when one fits, else an even split.
-fn pick_instants(s: &[Sample], t0: f64, t1: f64) -> Vec<usize> {
+fn pick_instants(s: &[FigureSample], t0: f64, t1: f64) -> Vec<usize> {
     if s.is_empty() {
         return vec![];
     }
@@ -251,7 +350,7 @@ fn pick_instants(s: &[Sample], t0: f64, t1: f64) -> Vec<usize> {
     idx
 }
 
-fn nearest_sample(s: &[Sample], t: f64) -> usize {
+fn nearest_sample(s: &[FigureSample], t: f64) -> usize {
     let k = s.partition_point(|x| x.t_secs < t);
     if k == 0 {
         0
@@ -264,33 +363,9 @@ fn nearest_sample(s: &[Sample], t: f64) -> usize {
     }
 }
 
-/// Colour of follower `i` in every figure as `[r, g, b]` (for other views that want to match).
-pub fn follower_rgb(i: usize) -> [u8; 3] {
-    let RGBColor(r, g, b) = follower_color(i);
-    [r, g, b]
-}
-
-/// Colour of follower `i`, the same in every figure: a ten-colour qualitative palette (no grey,
-/// which marks leaders), then hues spread by the golden ratio.
+/// Colour of follower `i`, the same in every figure and in the app ([`palette::follower_rgb`]).
 fn follower_color(i: usize) -> RGBColor {
-    const PALETTE: [RGBColor; 10] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(188, 189, 34),
-        RGBColor(23, 190, 207),
-        RGBColor(57, 59, 121),
-    ];
-    if let Some(c) = PALETTE.get(i) {
-        return *c;
-    }
-    let h = (i as f64 * 0.618_033_988_75).fract();
-    let rgb = HSLColor(h, 0.65, 0.42).to_backend_color().rgb;
-    RGBColor(rgb.0, rgb.1, rgb.2)
+    rgb(palette::follower_rgb(i))
 }
 
 fn finite(it: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
@@ -307,8 +382,8 @@ fn stride<T: Copy>(v: Vec<T>, max: usize) -> Vec<T> {
     (0..max).map(|k| v[k * (n - 1) / (max - 1)]).collect()
 }
 
-/// At most `max` points of a time-ordered pixel polyline: the lowest and highest point of each of
-/// `max / 2` buckets, in order.
+/// At most `max` points of a time-ordered canvas polyline: the lowest and highest point of each
+/// of `max / 2` buckets, in order.
 fn min_max(v: &[(i32, i32)], max: usize) -> Vec<(i32, i32)> {
     let max = max.max(4);
     if v.len() <= max {
@@ -338,26 +413,27 @@ fn min_max(v: &[(i32, i32)], max: usize) -> Vec<(i32, i32)> {
     out
 }
 
-/// A time series in pixels, reduced to what can be seen: per pixel column its first, lowest,
-/// highest and last point (in order).
-fn per_column(v: &[(i32, i32)]) -> Vec<(i32, i32)> {
+/// A time series on the canvas, reduced to what can be seen: per column of `col` units its
+/// first, lowest, highest and last point (in order).
+fn per_column(v: &[(i32, i32)], col: i32) -> Vec<(i32, i32)> {
+    let col = col.max(1);
     let mut out = Vec::with_capacity(v.len().min(4096));
     let mut k = 0;
     while k < v.len() {
-        let x = v[k].0;
+        let x = v[k].0.div_euclid(col);
         let mut end = k;
-        while end + 1 < v.len() && v[end + 1].0 == x {
+        while end + 1 < v.len() && v[end + 1].0.div_euclid(col) == x {
             end += 1;
         }
-        let col = &v[k..=end];
-        let lo = (0..col.len()).min_by_key(|&j| col[j].1).unwrap_or(0);
-        let hi = (0..col.len()).max_by_key(|&j| col[j].1).unwrap_or(0);
-        let mut keep = [0, lo, hi, col.len() - 1];
+        let column = &v[k..=end];
+        let lo = (0..column.len()).min_by_key(|&j| column[j].1).unwrap_or(0);
+        let hi = (0..column.len()).max_by_key(|&j| column[j].1).unwrap_or(0);
+        let mut keep = [0, lo, hi, column.len() - 1];
         keep.sort_unstable();
         let mut last = None;
         for j in keep {
             if last != Some(j) {
-                out.push(col[j]);
+                out.push(column[j]);
                 last = Some(j);
             }
         }
@@ -366,7 +442,7 @@ fn per_column(v: &[(i32, i32)]) -> Vec<(i32, i32)> {
     out
 }
 
-/// Douglas–Peucker: drop points within `tol` pixels of the simplified line (consecutive
+/// Douglas–Peucker: drop points within `tol` canvas units of the simplified line (consecutive
 /// duplicates always go).
 fn simplify(v: &[(i32, i32)], tol: f64) -> Vec<(i32, i32)> {
     let mut pts: Vec<(i32, i32)> = Vec::with_capacity(v.len());
@@ -413,9 +489,14 @@ fn simplify(v: &[(i32, i32)], tol: f64) -> Vec<(i32, i32)> {
         .collect()
 }
 
-/// Draw `pts` (data coordinates) as one polyline in a chart, simplified in pixel space to at most
+/// Simplification tolerance of drawn paths [px]: well under what a 4× zoom shows.
+const SIMPLIFY_PX: f64 = 0.1;
+/// Column width of the per-column thinning of time series [px].
+const COLUMN_PX: f64 = 0.25;
+
+/// Draw `pts` (data coordinates) as one polyline in a chart, simplified on the canvas to at most
 /// [`MAX_POINTS`] points; `time_series` keeps per-column extremes of a time-ordered series.
-/// Returns the drawn pixel polyline (absolute).
+/// Returns the drawn canvas polyline (absolute).
 fn draw_line<X, Y>(
     chart: &ChartContext<SVGBackend, Cartesian2d<X, Y>>,
     pts: &[(f64, f64)],
@@ -427,8 +508,12 @@ where
     Y: Ranged<ValueType = f64>,
 {
     let px: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
-    let px = if time_series { per_column(&px) } else { px };
-    let mut px = simplify(&px, 0.5);
+    let px = if time_series {
+        per_column(&px, u(COLUMN_PX))
+    } else {
+        px
+    };
+    let mut px = simplify(&px, SIMPLIFY_PX * f64::from(SUB));
     if px.len() > MAX_POINTS {
         px = if time_series {
             min_max(&px, MAX_POINTS)
@@ -445,7 +530,7 @@ where
         // A lone sample: a dot, since a one-point line is invisible.
         area.draw(&Circle::new(
             (x - bx, y - by),
-            style.stroke_width + 1,
+            style.stroke_width + uw(1.0),
             style.color.filled(),
         ))?;
     } else {
@@ -515,7 +600,7 @@ fn tick_label(v: f64, span: f64) -> String {
     }
 }
 
-/// Log-axis tick labels: powers of ten as 10ⁿ, other ticks blank.
+/// Log-axis tick labels: powers of ten as 10ⁿ with superscript digits, other ticks blank.
 fn log_tick_label(v: f64) -> String {
     if v.is_nan() || v <= 0.0 {
         return String::new();
@@ -535,18 +620,35 @@ fn log_tick_label(v: f64) -> String {
     format!("10{}{digits}", if e < 0 { "⁻" } else { "" })
 }
 
+/// The labelled decades of a log axis from 10^lo_e to 10^hi_e: every decade up to seven of
+/// them, else every second (or more), always including the top one.
+fn decades(lo_e: i32, hi_e: i32) -> Vec<f64> {
+    let n = (hi_e - lo_e).max(0);
+    let step = (n + 6) / 7;
+    (lo_e..=hi_e)
+        .filter(|e| step <= 1 || (hi_e - e) % step == 0)
+        .map(|e| 10f64.powi(e))
+        .collect()
+}
+
 /// "30", "7.5", "0.75": a time without trailing zeros.
 fn fmt_time(t: f64) -> String {
     tick_label((t * 1e6).round() / 1e6, 1.0)
 }
 
-fn font(size: f64) -> TextStyle<'static> {
-    (FONT, size).into_font().color(&BLACK)
+/// The figures' font at `pt` points.
+fn font(pt: f64) -> TextStyle<'static> {
+    (FONT, font_size(pt)).into_font().color(&BLACK)
 }
 
-/// Rough rendered width of `text` in a sans-serif font of plotters size `size` [px].
-fn text_width(text: &str, size: f64) -> i32 {
-    (text.chars().count() as f64 * size / 1.24 * 0.56).ceil() as i32
+/// Rough rendered width of `text` at `pt` points [canvas units] (Noto Sans averages ~0.56 em).
+fn text_width(text: &str, pt: f64) -> i32 {
+    (text.chars().count() as f64 * pt * PX_PER_PT * f64::from(SUB) * 0.56).ceil() as i32
+}
+
+/// Line height of text at `pt` points [canvas units].
+fn text_height(pt: f64) -> i32 {
+    u(pt * PX_PER_PT).max(1)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -556,8 +658,8 @@ fn draw_title(root: &Area, title: &str) -> Res {
     let (w, _) = root.dim_in_pixel();
     root.draw(&Text::new(
         title.to_string(),
-        (w as i32 / 2, 9),
-        font(TITLE_SIZE).pos(Pos::new(HPos::Center, VPos::Top)),
+        (w as i32 / 2, u(9.0)),
+        font(TITLE_PT).pos(Pos::new(HPos::Center, VPos::Top)),
     ))
 }
 
@@ -566,23 +668,25 @@ fn draw_note(area: &Area, text: &str) -> Res {
     area.draw(&Text::new(
         text.to_string(),
         (w as i32 / 2, h as i32 / 2),
-        font(DESC_SIZE)
+        font(DESC_PT)
             .color(&AXIS_GREY)
             .pos(Pos::new(HPos::Center, VPos::Center)),
     ))
 }
 
 /// A figure with nothing to plot: title and a note.
-fn empty_figure(buf: &mut String, title: &str, note: &str) -> Res {
-    let root = SVGBackend::with_string(buf, (W, H)).into_drawing_area();
+fn empty_figure(f: &Fig, buf: &mut String, title: &str, note: &str) -> Res<Page> {
+    let page = f.default_page();
+    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
     root.fill(&WHITE)?;
     draw_title(&root, title)?;
     draw_note(&root, note)?;
-    root.present()
+    root.present()?;
+    Ok(page)
 }
 
 /// Grid, axes, ticks and axis descriptions of a linear chart.
-fn mesh(chart: &mut LinChart, x_desc: &str, y_desc: &str) -> Res {
+fn linear_mesh(chart: &mut LinChart, x_desc: &str, y_desc: &str) -> Res {
     let xr = chart.x_range();
     let yr = chart.y_range();
     let (xs, ys) = (xr.end - xr.start, yr.end - yr.start);
@@ -590,15 +694,16 @@ fn mesh(chart: &mut LinChart, x_desc: &str, y_desc: &str) -> Res {
     let fy = move |v: &f64| tick_label(*v, ys);
     chart
         .configure_mesh()
-        .bold_line_style(GRID_GREY)
+        .bold_line_style(GRID_GREY.stroke_width(uw(1.0)))
         .light_line_style(TRANSPARENT)
-        .axis_style(AXIS_GREY)
+        .axis_style(AXIS_GREY.stroke_width(uw(1.0)))
+        .set_all_tick_mark_size(u(5.0))
         .x_labels(7)
         .y_labels(6)
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(DESC_SIZE))
+        .label_style(font(TICK_PT))
+        .axis_desc_style(font(DESC_PT))
         .x_desc(x_desc)
         .y_desc(y_desc)
         .draw()
@@ -606,7 +711,8 @@ fn mesh(chart: &mut LinChart, x_desc: &str, y_desc: &str) -> Res {
 
 /// One entry of a legend.
 enum Key {
-    Line(RGBColor, u32, String),
+    /// A line of the colour and width [px].
+    Line(RGBColor, f64, String),
     /// A line at reduced opacity.
     FaintLine(RGBColor, String),
     Square(String),
@@ -628,34 +734,50 @@ impl Key {
             | Key::Text(s) => s,
         }
     }
+
+    /// Width of the key with its label [canvas units].
+    fn width(&self) -> i32 {
+        let t = text_width(self.label(), LEGEND_PT);
+        if matches!(self, Key::Text(_)) {
+            t
+        } else {
+            u(KEY_SYMBOL_W + 2.0) + t
+        }
+    }
 }
 
-const KEY_SYMBOL_W: i32 = 24;
+/// Width of a legend key's symbol box [px].
+const KEY_SYMBOL_W: f64 = 24.0;
 
 /// Draw a legend key's symbol in the `KEY_SYMBOL_W`-wide box starting at `(x, y)` (vertical centre).
 fn draw_key_symbol(area: &Area, key: &Key, x: i32, y: i32) -> Res {
-    let (x0, x1) = (x, x + KEY_SYMBOL_W - 4);
+    let (x0, x1) = (x, x + u(KEY_SYMBOL_W - 4.0));
     let xm = (x0 + x1) / 2;
+    let d = u;
     match key {
         Key::Line(c, w, _) => area.draw(&PathElement::new(
             vec![(x0, y), (x1, y)],
-            c.stroke_width(*w + 1),
+            c.stroke_width(uw(w + 1.0)),
         )),
         Key::FaintLine(c, _) => area.draw(&PathElement::new(
             vec![(x0, y), (x1, y)],
-            c.mix(0.55).stroke_width(2),
+            c.mix(0.55).stroke_width(uw(2.0)),
         )),
         Key::Square(_) => area.draw(&Rectangle::new(
-            [(xm - 4, y - 4), (xm + 4, y + 4)],
-            BLACK.filled(),
+            [(xm - d(4.0), y - d(4.0)), (xm + d(4.0), y + d(4.0))],
+            HULL_BLACK.filled(),
         )),
-        Key::Circle(_) => area.draw(&Circle::new((xm, y), 5, AXIS_GREY.stroke_width(2))),
+        Key::Circle(_) => area.draw(&Circle::new(
+            (xm, y),
+            uw(5.0),
+            AXIS_GREY.stroke_width(uw(2.0)),
+        )),
         Key::Outline(_) => area.draw(&Rectangle::new(
-            [(x0 + 2, y - 6), (x1 - 2, y + 6)],
-            BLACK.stroke_width(1),
+            [(x0 + d(2.0), y - d(6.0)), (x1 - d(2.0), y + d(6.0))],
+            HULL_BLACK.stroke_width(uw(1.5)),
         )),
         Key::Band(_) => area.draw(&Rectangle::new(
-            [(x0, y - 6), (x1, y + 6)],
+            [(x0, y - d(6.0)), (x1, y + d(6.0))],
             BAND_GREY.filled(),
         )),
         Key::Text(_) => Ok(()),
@@ -669,7 +791,7 @@ fn follower_keys(f: &Fig) -> Vec<Key> {
         .iter()
         .take(LEGEND_MAX)
         .enumerate()
-        .map(|(i, n)| Key::Line(follower_color(i), 2, n.clone()))
+        .map(|(i, n)| Key::Line(follower_color(i), 2.0, n.clone()))
         .collect();
     if f.nf > LEGEND_MAX {
         keys.push(Key::Text(format!("+{} more", f.nf - LEGEND_MAX)));
@@ -677,84 +799,76 @@ fn follower_keys(f: &Fig) -> Vec<Key> {
     keys
 }
 
+fn draw_key(area: &Area, key: &Key, x: i32, y: i32) -> Res {
+    draw_key_symbol(area, key, x, y)?;
+    let tx = if matches!(key, Key::Text(_)) {
+        x
+    } else {
+        x + u(KEY_SYMBOL_W + 2.0)
+    };
+    area.draw(&Text::new(
+        key.label().to_string(),
+        (tx, y),
+        font(LEGEND_PT).pos(Pos::new(HPos::Left, VPos::Center)),
+    ))
+}
+
+/// Width of a vertical legend of `groups` [canvas units], margins included.
+fn legend_column_width(groups: &[Vec<Key>]) -> i32 {
+    let widest = groups.iter().flatten().map(Key::width).max().unwrap_or(0);
+    (widest + u(16.0)).clamp(u(110.0), u(220.0))
+}
+
 /// A vertical legend in `area` (the right-hand column of Figs. 2 and 3).
 fn legend_column(area: &Area, groups: &[Vec<Key>], top: i32) -> Res {
     let mut y = top;
-    let x = 8;
+    let x = u(8.0);
     for (g, keys) in groups.iter().enumerate() {
         if g > 0 {
-            y += 10;
+            y += u(10.0);
         }
         for key in keys {
-            draw_key_symbol(area, key, x, y)?;
-            let tx = if matches!(key, Key::Text(_)) {
-                x + 4
-            } else {
-                x + KEY_SYMBOL_W + 2
-            };
-            area.draw(&Text::new(
-                key.label().to_string(),
-                (tx, y),
-                font(LEGEND_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
-            ))?;
-            y += LEGEND_ROW_H;
+            draw_key(area, key, x, y)?;
+            y += u(LEGEND_ROW_H);
         }
     }
     Ok(())
 }
 
-/// Lay out keys in centred rows no wider than `width`; returns rows of (key index, x offset).
+/// Lay out keys in centred rows no wider than `width`; returns rows of (key index, x offset) and
+/// the row's width.
 fn legend_rows(keys: &[Key], width: i32) -> Vec<(Vec<(usize, i32)>, i32)> {
-    let gap = 16;
-    let item_w = |k: &Key| {
-        let t = text_width(k.label(), LEGEND_SIZE);
-        if matches!(k, Key::Text(_)) {
-            t
-        } else {
-            KEY_SYMBOL_W + 2 + t
-        }
-    };
-    let mut rows: Vec<(Vec<(usize, i32)>, i32)> = vec![(vec![], 0)];
+    let gap = u(16.0);
+    let mut rows: Vec<(Vec<(usize, i32)>, i32)> = Vec::new();
     for (k, key) in keys.iter().enumerate() {
-        let w = item_w(key);
-        let row = rows.last_mut().expect("one row");
-        let x = if row.0.is_empty() { 0 } else { row.1 + gap };
-        if x + w > width && !row.0.is_empty() {
-            rows.push((vec![(k, 0)], w));
-        } else {
-            row.0.push((k, x));
-            row.1 = x + w;
+        let w = key.width();
+        match rows.last_mut() {
+            Some(row) if row.1 + gap + w <= width => {
+                row.0.push((k, row.1 + gap));
+                row.1 += gap + w;
+            }
+            _ => rows.push((vec![(k, 0)], w)),
         }
     }
     rows
 }
 
-/// Height a horizontal legend of `keys` takes in a figure of width `width`.
+/// Height a horizontal legend of `keys` takes in a figure of width `width` [canvas units].
 fn legend_row_height(keys: &[Key], width: i32) -> i32 {
-    legend_rows(keys, width - 40).len() as i32 * LEGEND_ROW_H
+    legend_rows(keys, width - u(40.0)).len().max(1) as i32 * u(LEGEND_ROW_H)
 }
 
 /// A horizontal legend centred at the top of `area`, starting at `top`.
 fn legend_row(area: &Area, keys: &[Key], top: i32) -> Res {
     let (w, _) = area.dim_in_pixel();
     let w = w as i32;
-    for (r, (items, row_w)) in legend_rows(keys, w - 40).iter().enumerate() {
+    for (r, (items, row_w)) in legend_rows(keys, w - u(40.0)).iter().enumerate() {
         let x0 = (w - row_w) / 2;
-        let y = top + r as i32 * LEGEND_ROW_H + LEGEND_ROW_H / 2;
+        let y = top + r as i32 * u(LEGEND_ROW_H) + u(LEGEND_ROW_H) / 2;
         for &(k, dx) in items {
-            let key = &keys[k];
-            let x = x0 + dx;
-            draw_key_symbol(area, key, x, y)?;
-            let tx = if matches!(key, Key::Text(_)) {
-                x
-            } else {
-                x + KEY_SYMBOL_W + 2
-            };
-            area.draw(&Text::new(
-                key.label().to_string(),
-                (tx, y),
-                font(LEGEND_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
-            ))?;
+            if let Some(key) = keys.get(k) {
+                draw_key(area, key, x0 + dx, y)?;
+            }
         }
     }
     Ok(())
@@ -772,12 +886,12 @@ struct Instant {
     equilibria: Vec<(usize, (f64, f64))>,
 }
 
-fn fig2(f: &Fig, buf: &mut String) -> Res {
+fn fig2(f: &Fig, buf: &mut String) -> Res<Page> {
     if f.s.is_empty() {
-        return empty_figure(buf, "Top view", "no samples recorded");
+        return empty_figure(f, buf, "Top view", "no samples recorded");
     }
     match f.m {
-        0 => empty_figure(buf, "Top view", "the scenario has no coordinates"),
+        0 => empty_figure(f, buf, "Top view", "the scenario has no coordinates"),
         1 => coordinate_time_figure(
             f,
             buf,
@@ -811,12 +925,12 @@ fn fig2(f: &Fig, buf: &mut String) -> Res {
     }
 }
 
-fn fig3(f: &Fig, buf: &mut String) -> Res {
+fn fig3(f: &Fig, buf: &mut String) -> Res<Page> {
     if f.s.is_empty() {
-        return empty_figure(buf, "Front view", "no samples recorded");
+        return empty_figure(f, buf, "Front view", "no samples recorded");
     }
     match f.m {
-        0 => empty_figure(buf, "Front view", "the scenario has no coordinates"),
+        0 => empty_figure(f, buf, "Front view", "the scenario has no coordinates"),
         1 | 2 => {
             let all: Vec<usize> = (0..f.m).collect();
             let title = if f.m == 1 {
@@ -841,11 +955,28 @@ fn fig3(f: &Fig, buf: &mut String) -> Res {
     }
 }
 
-fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> Res {
-    let root = SVGBackend::with_string(buf, (W, H)).into_drawing_area();
+fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> Res<Page> {
+    let page = f.default_page();
+    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
     root.fill(&WHITE)?;
     draw_title(&root, title)?;
-    let (plot_area, legend_area) = root.split_horizontally(W - LEGEND_W);
+    let marks = vec![
+        Key::Line(LEADER_GREY, 1.0, "leaders".into()),
+        Key::Outline("leaders' hull".into()),
+        Key::Square("follower q".into()),
+        Key::Circle("equilibrium q_d".into()),
+    ];
+    let groups = [follower_keys(f), marks];
+    // A narrow figure (one journal column) cannot spare a legend column: rows on top instead.
+    let narrow = page.width_px() < NARROW_PX;
+    let (legend_w, legend_h) = if narrow {
+        let all: Vec<&Key> = groups.iter().flatten().collect();
+        let keys: Vec<Key> = all.iter().map(|k| clone_key(k)).collect();
+        (0, legend_row_height(&keys, page.w))
+    } else {
+        (legend_column_width(&groups), 0)
+    };
+    let (plot_area, legend_area) = root.split_horizontally(page.w - legend_w);
 
     let followers: Vec<Vec<(f64, f64)>> = (0..f.nf)
         .map(|i| f.path(|s| (f.follower(s, i, a), f.follower(s, i, b))))
@@ -856,14 +987,14 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
     let instants: Vec<Instant> = f
         .instants
         .iter()
-        .map(|&k| {
-            let s = &f.s[k];
+        .filter_map(|&k| f.s.get(k))
+        .map(|s| {
             let pts: Vec<[f64; 2]> = (0..f.nl)
                 .map(|l| [f.leader(s, l, a), f.leader(s, l, b)])
                 .collect();
             let mut hull: Vec<(f64, f64)> = hull_2d(&pts)
                 .iter()
-                .map(|&j| (pts[j][0], pts[j][1]))
+                .filter_map(|&j| pts.get(j).map(|p| (p[0], p[1])))
                 .collect();
             if hull.len() > 2 {
                 hull.push(hull[0]);
@@ -891,15 +1022,16 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
     }
 
     // Equal aspect ratio: both axes get the same metres (or radians) per pixel.
-    let (ml, mr, mt, mb, x_area, y_area) = (8u32, 18u32, TITLE_H as u32 + 8, 8u32, 52u32, 78u32);
-    let pw = f64::from((W - LEGEND_W).saturating_sub(ml + mr + y_area).max(50));
-    let ph = f64::from(H.saturating_sub(mt + mb + x_area).max(50));
+    let (ml, mr, mb, x_area, y_area) = (u(8.0), u(18.0), u(8.0), u(52.0), u(78.0));
+    let mt = u(TITLE_H + 8.0) + legend_h;
+    let pw = f64::from((page.w - legend_w - ml - mr - y_area).max(u(50.0)));
+    let ph = f64::from((page.h - mt - mb - x_area).max(u(50.0)));
     let (mut x0, mut x1) = padded(bounds.x, 0.04);
     let (mut y0, mut y1) = padded(bounds.y, 0.04);
-    let per_px = ((x1 - x0) / pw).max((y1 - y0) / ph);
+    let per_unit = ((x1 - x0) / pw).max((y1 - y0) / ph);
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-    (x0, x1) = (cx - per_px * pw / 2.0, cx + per_px * pw / 2.0);
-    (y0, y1) = (cy - per_px * ph / 2.0, cy + per_px * ph / 2.0);
+    (x0, x1) = (cx - per_unit * pw / 2.0, cx + per_unit * pw / 2.0);
+    (y0, y1) = (cy - per_unit * ph / 2.0, cy + per_unit * ph / 2.0);
 
     let mut chart = ChartBuilder::on(&plot_area)
         .margin_left(ml)
@@ -909,18 +1041,23 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
         .x_label_area_size(x_area)
         .y_label_area_size(y_area)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    mesh(&mut chart, &f.coords[a].axis(), &f.coords[b].axis())?;
+    linear_mesh(&mut chart, &f.coords[a].axis(), &f.coords[b].axis())?;
 
     let mut drawn: Vec<Vec<(i32, i32)>> = Vec::new();
     for p in &leaders {
-        drawn.push(draw_line(&chart, p, LEADER_GREY.stroke_width(1), false)?);
+        drawn.push(draw_line(
+            &chart,
+            p,
+            LEADER_GREY.stroke_width(uw(1.0)),
+            false,
+        )?);
     }
-    let width = if f.nf > 20 { 1 } else { 2 };
+    let width = if f.nf > 20 { 1.0 } else { 2.0 };
     for (i, p) in followers.iter().enumerate() {
         drawn.push(draw_line(
             &chart,
             p,
-            follower_color(i).stroke_width(width),
+            follower_color(i).stroke_width(uw(width)),
             false,
         )?);
     }
@@ -930,30 +1067,29 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
             1 => {
                 chart.draw_series(std::iter::once(Cross::new(
                     inst.hull[0],
-                    5,
-                    BLACK.stroke_width(2),
+                    u(5.0),
+                    HULL_BLACK.stroke_width(uw(2.0)),
                 )))?;
             }
             _ => {
                 chart.draw_series(std::iter::once(PathElement::new(
                     inst.hull.clone(),
-                    BLACK.stroke_width(2),
+                    HULL_BLACK.stroke_width(uw(2.0)),
                 )))?;
             }
         }
     }
+    let sq = u(4.0);
     for inst in &instants {
-        chart.draw_series(
-            inst.followers
-                .iter()
-                .map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], BLACK.filled())),
-        )?;
+        chart.draw_series(inst.followers.iter().map(|&p| {
+            EmptyElement::at(p) + Rectangle::new([(-sq, -sq), (sq, sq)], HULL_BLACK.filled())
+        }))?;
     }
     for inst in &instants {
         chart.draw_series(
             inst.equilibria
                 .iter()
-                .map(|&(i, p)| Circle::new(p, 6, follower_color(i).stroke_width(2))),
+                .map(|&(i, p)| Circle::new(p, uw(6.0), follower_color(i).stroke_width(uw(2.0)))),
         )?;
     }
 
@@ -970,6 +1106,7 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
         plot: plot_px,
         ..LabelScene::default()
     };
+    let mark = u(7.0);
     for inst in &instants {
         scene.hulls.push(inst.hull.iter().map(px).collect());
         for p in inst
@@ -978,9 +1115,10 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
             .chain(inst.equilibria.iter().map(|(_, p)| p))
         {
             let (x, y) = px(p);
+            let (x, y) = (x as i32, y as i32);
             scene
                 .markers
-                .push(Rect(x as i32 - 7, y as i32 - 7, x as i32 + 7, y as i32 + 7));
+                .push(Rect(x - mark, y - mark, x + mark, y + mark));
         }
     }
     for p in &drawn {
@@ -988,7 +1126,7 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
             .iter()
             .map(|&(x, y)| (f64::from(x), f64::from(y)))
             .collect();
-        scene.paths.extend(along(&pts, 4.0));
+        scene.paths.extend(along(&pts, f64::from(u(4.0))));
     }
     let mut placed: Vec<Rect> = Vec::new();
     for (k, inst) in instants.iter().enumerate() {
@@ -997,8 +1135,8 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
         }
         let text = format!("t = {} s", fmt_time(inst.t));
         let size = (
-            text_width(&text, NOTE_SIZE) + 6,
-            (NOTE_SIZE / 1.24).ceil() as i32 + 4,
+            text_width(&text, NOTE_PT) + u(6.0),
+            text_height(NOTE_PT) + u(4.0),
         );
         let r = scene.best(k, size, &placed);
         placed.push(r);
@@ -1009,21 +1147,33 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
         root.draw(&Text::new(
             text,
             ((r.0 + r.2) / 2, (r.1 + r.3) / 2),
-            font(NOTE_SIZE).pos(Pos::new(HPos::Center, VPos::Center)),
+            font(NOTE_PT).pos(Pos::new(HPos::Center, VPos::Center)),
         ))?;
     }
 
-    let marks = vec![
-        Key::Line(LEADER_GREY, 1, "leaders".into()),
-        Key::Outline("leaders' hull".into()),
-        Key::Square("follower q".into()),
-        Key::Circle("equilibrium q_d".into()),
-    ];
-    legend_column(&legend_area, &[follower_keys(f), marks], TITLE_H + 20)?;
-    root.present()
+    if narrow {
+        let keys: Vec<Key> = groups.iter().flatten().map(clone_key).collect();
+        legend_row(&root, &keys, u(TITLE_H))?;
+    } else {
+        legend_column(&legend_area, &groups, u(TITLE_H + 20.0))?;
+    }
+    root.present()?;
+    Ok(page)
 }
 
-/// A pixel rectangle (left, top, right, bottom).
+fn clone_key(k: &Key) -> Key {
+    match k {
+        Key::Line(c, w, s) => Key::Line(*c, *w, s.clone()),
+        Key::FaintLine(c, s) => Key::FaintLine(*c, s.clone()),
+        Key::Square(s) => Key::Square(s.clone()),
+        Key::Circle(s) => Key::Circle(s.clone()),
+        Key::Outline(s) => Key::Outline(s.clone()),
+        Key::Band(s) => Key::Band(s.clone()),
+        Key::Text(s) => Key::Text(s.clone()),
+    }
+}
+
+/// A canvas rectangle (left, top, right, bottom).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Rect(i32, i32, i32, i32);
 
@@ -1053,7 +1203,7 @@ impl Rect {
     }
 }
 
-/// Points every `step` pixels along a polyline (its vertices included).
+/// Points every `step` canvas units along a polyline (its vertices included).
 fn along(pts: &[(f64, f64)], step: f64) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = pts.first().copied().into_iter().collect();
     for w in pts.windows(2) {
@@ -1069,7 +1219,7 @@ fn along(pts: &[(f64, f64)], step: f64) -> Vec<(f64, f64)> {
     out
 }
 
-/// What the "t = … s" labels of a plane view must avoid, in pixels.
+/// What the "t = … s" labels of a plane view must avoid, in canvas units.
 #[derive(Default)]
 struct LabelScene {
     plot: Rect,
@@ -1086,18 +1236,20 @@ impl LabelScene {
     /// from its centre) or beside its bounding box, scored by what the box covers and by how much
     /// closer it is to another hull than to its own.
     fn best(&self, k: usize, (w, h): (i32, i32), placed: &[Rect]) -> Rect {
-        let hull = &self.hulls[k];
+        let Some(hull) = self.hulls.get(k) else {
+            return Rect(self.plot.0, self.plot.1, self.plot.0 + w, self.plot.1 + h);
+        };
         let n = hull.len().max(1) as f64;
         let c = hull
             .iter()
             .fold((0.0, 0.0), |a, p| (a.0 + p.0 / n, a.1 + p.1 / n));
         let (hw, hh) = (f64::from(w) / 2.0, f64::from(h) / 2.0);
-        let gap = 5.0;
+        let gap = f64::from(u(5.0));
         let mut centres: Vec<(f64, f64)> = Vec::new();
         for v in hull {
             let (dx, dy) = (v.0 - c.0, v.1 - c.1);
             let len = dx.hypot(dy);
-            let (ux, uy) = if len > 1.0 {
+            let (ux, uy) = if len > f64::from(SUB) {
                 (dx / len, dy / len)
             } else {
                 (0.0, -1.0)
@@ -1122,11 +1274,17 @@ impl LabelScene {
             (x1 + gap + hw, y1 + gap + hh),
             (x0 - gap - hw, y1 + gap + hh),
         ]);
-        let outlines: Vec<Vec<(f64, f64)>> = self.hulls.iter().map(|p| along(p, 3.0)).collect();
+        let outlines: Vec<Vec<(f64, f64)>> = self
+            .hulls
+            .iter()
+            .map(|p| along(p, f64::from(u(3.0))))
+            .collect();
+        // Scored in pixels (areas in px², distances in px), whatever the canvas resolution.
+        let (px, px2) = (f64::from(SUB), f64::from(SUB * SUB));
         let score = |r: Rect| -> f64 {
-            let outside = (r.area() - r.overlap(self.plot)) as f64;
-            let labels: i64 = placed.iter().map(|&p| r.overlap(p)).sum();
-            let marks: i64 = self.markers.iter().map(|&m| r.overlap(m)).sum();
+            let outside = (r.area() - r.overlap(self.plot)) as f64 / px2;
+            let labels = placed.iter().map(|&p| r.overlap(p)).sum::<i64>() as f64 / px2;
+            let marks = self.markers.iter().map(|&m| r.overlap(m)).sum::<i64>() as f64 / px2;
             let lines = outlines
                 .iter()
                 .flatten()
@@ -1138,17 +1296,17 @@ impl LabelScene {
                     .map(|&p| r.distance(p))
                     .fold(f64::INFINITY, f64::min)
             };
-            let own = dist(&outlines[k]);
+            let own = outlines.get(k).map_or(f64::INFINITY, dist) / px;
             let other = outlines
                 .iter()
                 .enumerate()
                 .filter(|&(j, _)| j != k)
-                .map(|(_, o)| dist(o))
+                .map(|(_, o)| dist(o) / px)
                 .fold(f64::INFINITY, f64::min);
             let ambiguous = (own + 6.0 - other).max(0.0);
             outside * 100.0
-                + labels as f64 * 100.0
-                + marks as f64 * 3.0
+                + labels * 100.0
+                + marks * 3.0
                 + lines * 40.0
                 + paths * 2.0
                 + ambiguous * 30.0
@@ -1176,15 +1334,17 @@ impl LabelScene {
 /// A series to draw.
 struct Line {
     color: RGBAColor,
+    /// Stroke width [canvas units].
     width: u32,
     pts: Vec<(f64, f64)>,
 }
 
 impl Line {
-    fn new(color: RGBColor, width: u32, pts: Vec<(f64, f64)>) -> Self {
+    /// A line `width_px` CSS pixels wide.
+    fn new(color: RGBColor, width_px: f64, pts: Vec<(f64, f64)>) -> Self {
         Self {
             color: color.to_rgba(),
-            width,
+            width: uw(width_px),
             pts,
         }
     }
@@ -1198,10 +1358,10 @@ struct Panel<'p> {
     x_desc: &'p str,
 }
 
-const PANEL_MARGIN: u32 = 6;
-const PANEL_X_AREA: u32 = 44;
-const PANEL_Y_AREA: u32 = 72;
-const PANEL_CAPTION_H: u32 = 20;
+const PANEL_MARGIN: f64 = 6.0;
+const PANEL_X_AREA: f64 = 44.0;
+const PANEL_Y_AREA: f64 = 72.0;
+const PANEL_CAPTION_H: f64 = 20.0;
 
 fn panel_caption(area: &Area, caption: &str) -> Res {
     if caption.is_empty() {
@@ -1209,12 +1369,29 @@ fn panel_caption(area: &Area, caption: &str) -> Res {
     }
     area.draw(&Text::new(
         caption.to_string(),
-        (
-            (PANEL_MARGIN + PANEL_Y_AREA) as i32 + 4,
-            PANEL_MARGIN as i32 + 2,
-        ),
-        font(LEGEND_SIZE).pos(Pos::new(HPos::Left, VPos::Top)),
+        (u(PANEL_MARGIN + PANEL_Y_AREA + 4.0), u(PANEL_MARGIN + 2.0)),
+        font(LEGEND_PT).pos(Pos::new(HPos::Left, VPos::Top)),
     ))
+}
+
+/// A panel's chart builder: margins, label areas and the caption band.
+fn panel_builder<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.margin(u(PANEL_MARGIN))
+        .margin_top(u(PANEL_MARGIN
+            + if caption.is_empty() {
+                4.0
+            } else {
+                PANEL_CAPTION_H
+            }))
+        // Room for the last time tick's label, centred on the axis end.
+        .margin_right(u(PANEL_MARGIN + 10.0))
+        .x_label_area_size(u(PANEL_X_AREA))
+        .y_label_area_size(u(PANEL_Y_AREA));
+    b
 }
 
 /// A linear panel with value against time; `band` is a filled polygon drawn underneath.
@@ -1232,20 +1409,8 @@ fn time_panel(
     }
     let (y0, y1) = padded(bounds.y, 0.06);
     panel_caption(area, p.caption)?;
-    let mut chart = ChartBuilder::on(area)
-        .margin(PANEL_MARGIN)
-        .margin_top(
-            PANEL_MARGIN
-                + if p.caption.is_empty() {
-                    4
-                } else {
-                    PANEL_CAPTION_H
-                },
-        )
-        .x_label_area_size(PANEL_X_AREA)
-        .y_label_area_size(PANEL_Y_AREA)
-        .build_cartesian_2d(t.0..t.1, y0..y1)?;
-    mesh(&mut chart, p.x_desc, p.y_desc)?;
+    let mut chart = panel_builder(area, p.caption).build_cartesian_2d(t.0..t.1, y0..y1)?;
+    linear_mesh(&mut chart, p.x_desc, p.y_desc)?;
     if let Some(b) = band {
         draw_band(&chart, b)?;
     }
@@ -1256,15 +1421,16 @@ fn time_panel(
 }
 
 /// Fill a band given as its upper edge (time ascending) followed by its lower edge (descending),
-/// each edge simplified in pixels.
+/// each edge simplified on the canvas.
 fn draw_band(chart: &LinChart, band: &[(f64, f64)]) -> Res {
     if band.len() < 4 {
         return Ok(());
     }
     let px: Vec<(i32, i32)> = band.iter().map(|p| chart.backend_coord(p)).collect();
     let (upper, lower) = px.split_at(px.len() / 2);
-    let mut outline = simplify(upper, 0.5);
-    outline.extend(simplify(lower, 0.5));
+    let tol = SIMPLIFY_PX * f64::from(SUB);
+    let mut outline = simplify(upper, tol);
+    outline.extend(simplify(lower, tol));
     let area = chart.plotting_area().strip_coord_spec();
     let (bx, by) = area.get_base_pixel();
     area.draw(&Polygon::new(
@@ -1276,7 +1442,8 @@ fn draw_band(chart: &LinChart, band: &[(f64, f64)]) -> Res {
     ))
 }
 
-/// A log-scale panel of positive values against time (zeros and non-finite values skipped).
+/// A log-scale panel of positive values against time (zeros and non-finite values skipped),
+/// labelled at whole decades.
 fn log_panel(area: &Area, p: &Panel, t: (f64, f64), lines: &[Line]) -> Res {
     let lines: Vec<Line> = lines
         .iter()
@@ -1298,36 +1465,37 @@ fn log_panel(area: &Area, p: &Panel, t: (f64, f64), lines: &[Line]) -> Res {
     let empty = values.is_empty();
     // Whole decades from the 1st percentile (isolated dips towards zero are clipped to the bottom)
     // to the peak, at most ten of them.
-    let (lo, hi) = match (values.get(values.len() / 100), values.last()) {
+    let (lo_e, hi_e) = match (values.get(values.len() / 100), values.last()) {
         (Some(&p01), Some(&peak)) => {
-            let hi_e = peak.log10().ceil();
+            let hi_e = peak.log10().ceil().clamp(-300.0, 300.0);
             let lo_e = p01.log10().floor().max(hi_e - 10.0).min(hi_e - 1.0);
-            (10f64.powf(lo_e), 10f64.powf(hi_e))
+            (lo_e as i32, hi_e as i32)
         }
-        _ => (1e-3, 1.0),
+        _ => (-3, 0),
     };
+    let (lo, hi) = (10f64.powi(lo_e), 10f64.powi(hi_e));
     panel_caption(area, p.caption)?;
-    let mut chart = ChartBuilder::on(area)
-        .margin(PANEL_MARGIN)
-        .margin_top(PANEL_MARGIN + PANEL_CAPTION_H)
-        .x_label_area_size(PANEL_X_AREA)
-        .y_label_area_size(PANEL_Y_AREA)
+    let mut chart = panel_builder(area, p.caption).build_cartesian_2d(
+        t.0..t.1,
         // Slightly wider than the decades so rounding cannot drop the end ticks.
-        .build_cartesian_2d(t.0..t.1, (lo * 0.999..hi * 1.001).log_scale())?;
+        (lo * 0.999..hi * 1.001)
+            .log_scale()
+            .with_key_points(decades(lo_e, hi_e)),
+    )?;
     let ts = t.1 - t.0;
     let fx = move |v: &f64| tick_label(*v, ts);
     let fy = |v: &f64| log_tick_label(*v);
     chart
         .configure_mesh()
-        .bold_line_style(GRID_GREY)
+        .bold_line_style(GRID_GREY.stroke_width(uw(1.0)))
         .light_line_style(TRANSPARENT)
-        .axis_style(AXIS_GREY)
+        .axis_style(AXIS_GREY.stroke_width(uw(1.0)))
+        .set_all_tick_mark_size(u(5.0))
         .x_labels(7)
-        .y_labels(8)
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(DESC_SIZE))
+        .label_style(font(TICK_PT))
+        .axis_desc_style(font(DESC_PT))
         .x_desc(p.x_desc)
         .y_desc(p.y_desc)
         .draw()?;
@@ -1349,45 +1517,51 @@ fn stack<'a>(area: &Area<'a>, rows: usize) -> Vec<Area<'a>> {
     area.split_evenly((rows.max(1), 1))
 }
 
+/// Title, a legend row under it, and the area left for panels.
+fn titled_with_legend<'a>(root: &Area<'a>, page: Page, title: &str, keys: &[Key]) -> Res<Area<'a>> {
+    root.fill(&WHITE)?;
+    draw_title(root, title)?;
+    legend_row(root, keys, u(TITLE_H))?;
+    let top = u(TITLE_H + 4.0) + legend_row_height(keys, page.w);
+    Ok(root.clone().shrink(
+        (0, top),
+        (page.w as u32, (page.h - top).max(u(100.0)) as u32),
+    ))
+}
+
 /// Chosen coordinates against time, one panel each: followers, their equilibria q_d (faint), the
 /// leaders (grey) and the leaders' range (the hull's projection onto the coordinate, shaded).
-fn coordinate_time_figure(f: &Fig, buf: &mut String, coords: &[usize], title: &str) -> Res {
+fn coordinate_time_figure(f: &Fig, buf: &mut String, coords: &[usize], title: &str) -> Res<Page> {
     let keys: Vec<Key> = follower_keys(f)
         .into_iter()
         .chain([
             Key::FaintLine(AXIS_GREY, "equilibrium q_d".into()),
-            Key::Line(LEADER_GREY, 1, "leaders".into()),
+            Key::Line(LEADER_GREY, 1.0, "leaders".into()),
             Key::Band("leaders' hull (range)".into()),
         ])
         .collect();
-    let legend_h = legend_row_height(&keys, W as i32);
-    let root = SVGBackend::with_string(buf, (W, H)).into_drawing_area();
-    root.fill(&WHITE)?;
-    draw_title(&root, title)?;
-    legend_row(&root, &keys, TITLE_H)?;
-    let body = root.clone().shrink(
-        (0, TITLE_H + legend_h + 4),
-        (W, (H as i32 - TITLE_H - legend_h - 4).max(100) as u32),
-    );
+    let page = f.default_page();
+    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
+    let body = titled_with_legend(&root, page, title, &keys)?;
     let panels = stack(&body, coords.len());
     for (k, (&c, area)) in coords.iter().zip(&panels).enumerate() {
         let mut lines = Vec::new();
         for l in 0..f.nl {
-            lines.push(Line::new(LEADER_GREY, 1, f.series(|s| f.leader(s, l, c))));
+            lines.push(Line::new(LEADER_GREY, 1.0, f.series(|s| f.leader(s, l, c))));
         }
         for i in 0..f.nf {
-            let mut qd = Line::new(follower_color(i), 1, f.series(|s| f.equilibrium(s, i, c)));
+            let mut qd = Line::new(follower_color(i), 1.0, f.series(|s| f.equilibrium(s, i, c)));
             qd.color = qd.color.mix(0.55);
             lines.push(qd);
         }
         for i in 0..f.nf {
             lines.push(Line::new(
                 follower_color(i),
-                2,
+                2.0,
                 f.series(|s| f.follower(s, i, c)),
             ));
         }
-        let range = |s: &Sample| {
+        let range = |s: &FigureSample| {
             (0..f.nl)
                 .map(|l| f.leader(s, l, c))
                 .filter(|v| v.is_finite())
@@ -1412,19 +1586,20 @@ fn coordinate_time_figure(f: &Fig, buf: &mut String, coords: &[usize], title: &s
         };
         time_panel(area, &p, f.t_range, &lines, Some(&band))?;
     }
-    root.present()
+    root.present()?;
+    Ok(page)
 }
 
 // ---------------------------------------------------------------------------------------------
 // Fig. 4: containment errors
 
-fn fig4(f: &Fig, buf: &mut String) -> Res {
+fn fig4(f: &Fig, buf: &mut String) -> Res<Page> {
     let title = "Containment errors e₁ of the followers";
     if f.s.is_empty() {
-        return empty_figure(buf, title, "no samples recorded");
+        return empty_figure(f, buf, title, "no samples recorded");
     }
     if f.m == 0 {
-        return empty_figure(buf, title, "the scenario has no coordinates");
+        return empty_figure(f, buf, title, "the scenario has no coordinates");
     }
     let m = f.m;
     let cols = if m >= 2 { 2 } else { 1 };
@@ -1433,15 +1608,12 @@ fn fig4(f: &Fig, buf: &mut String) -> Res {
     let norm_in_grid = cols == 2 && m % 2 == 1;
     let rows = coord_rows + usize::from(!norm_in_grid);
     let mut keys = follower_keys(f);
-    keys.push(Key::Line(BLACK, 2, "‖E₁‖ (all followers)".into()));
-    let legend_h = legend_row_height(&keys, W as i32);
-    let top = TITLE_H + legend_h + 4;
-    let h = (H as i32).max(top + rows as i32 * 200) as u32;
-    let root = SVGBackend::with_string(buf, (W, h)).into_drawing_area();
-    root.fill(&WHITE)?;
-    draw_title(&root, title)?;
-    legend_row(&root, &keys, TITLE_H)?;
-    let body = root.clone().shrink((0, top), (W, h - top as u32));
+    keys.push(Key::Line(BLACK, 2.0, "‖E₁‖ (all followers)".into()));
+    let top_px =
+        TITLE_H + 4.0 + f64::from(legend_row_height(&keys, u(f.size.width_px))) / f64::from(SUB);
+    let page = f.page((f.size.width_px * 0.75).max(top_px + rows as f64 * FIG4_ROW_H));
+    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
+    let body = titled_with_legend(&root, page, title, &keys)?;
     let row_areas = stack(&body, rows);
     let mut cells: Vec<Area> = Vec::new();
     for (r, row) in row_areas.iter().enumerate() {
@@ -1451,15 +1623,10 @@ fn fig4(f: &Fig, buf: &mut String) -> Res {
             cells.push(row.clone());
         }
     }
+    let width = if f.nf > 20 { 1.0 } else { 2.0 };
     for (c, cell) in cells.iter().enumerate().take(m) {
         let lines: Vec<Line> = (0..f.nf)
-            .map(|i| {
-                Line::new(
-                    follower_color(i),
-                    if f.nf > 20 { 1 } else { 2 },
-                    f.series(|s| f.e1(s, i, c)),
-                )
-            })
+            .map(|i| Line::new(follower_color(i), width, f.series(|s| f.e1(s, i, c))))
             .collect();
         let y_desc = with_unit("e₁", f.coords[c].unit);
         // Time axis described on the lowest panel of each column.
@@ -1473,10 +1640,16 @@ fn fig4(f: &Fig, buf: &mut String) -> Res {
         time_panel(cell, &p, f.t_range, &lines, None)?;
     }
     let mut lines: Vec<Line> = (0..f.nf)
-        .map(|i| Line::new(follower_color(i), 1, f.series(|s| f.e1_follower_norm(s, i))))
+        .map(|i| {
+            Line::new(
+                follower_color(i),
+                1.0,
+                f.series(|s| f.e1_follower_norm(s, i)),
+            )
+        })
         .collect();
     // ‖E₁‖ underneath, so a follower that dominates it stays visible on top.
-    lines.insert(0, Line::new(BLACK, 2, f.series(|s| s.e1_norm)));
+    lines.insert(0, Line::new(BLACK, 2.0, f.series(|s| s.e1_norm)));
     let unit = if f.coords.iter().all(|c| c.unit == f.coords[0].unit) {
         f.coords[0].unit
     } else {
@@ -1491,40 +1664,39 @@ fn fig4(f: &Fig, buf: &mut String) -> Res {
     if let Some(cell) = cells.get(m) {
         log_panel(cell, &p, f.t_range, &lines)?;
     }
-    root.present()
+    root.present()?;
+    Ok(page)
 }
 
 // ---------------------------------------------------------------------------------------------
 // Fig. 5: control effort
 
-fn fig5(f: &Fig, buf: &mut String) -> Res {
+fn fig5(f: &Fig, buf: &mut String) -> Res<Page> {
     let title = "Control effort of the followers";
     if f.s.is_empty() {
-        return empty_figure(buf, title, "no samples recorded");
+        return empty_figure(f, buf, title, "no samples recorded");
     }
     if f.m == 0 {
-        return empty_figure(buf, title, "the scenario has no coordinates");
+        return empty_figure(f, buf, title, "the scenario has no coordinates");
     }
     let with_moment = f.m > 3;
     let keys = follower_keys(f);
-    let legend_h = legend_row_height(&keys, W as i32);
-    let top = TITLE_H + legend_h + 4;
-    let root = SVGBackend::with_string(buf, (W, H)).into_drawing_area();
-    root.fill(&WHITE)?;
-    draw_title(&root, title)?;
-    legend_row(&root, &keys, TITLE_H)?;
-    let body = root.clone().shrink((0, top), (W, H - top as u32));
+    let page = f.default_page();
+    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
+    let body = titled_with_legend(&root, page, title, &keys)?;
     let panels = stack(&body, if with_moment { 2 } else { 1 });
-    let width = if f.nf > 20 { 1 } else { 2 };
-    let force: Vec<Line> = (0..f.nf)
-        .map(|i| {
-            Line::new(
-                follower_color(i),
-                width,
-                f.series(|s| s.force_norm.get(i).copied().unwrap_or(f64::NAN)),
-            )
-        })
-        .collect();
+    let width = if f.nf > 20 { 1.0 } else { 2.0 };
+    let norm_lines = |norm: fn(&FigureSample) -> &[f64]| -> Vec<Line> {
+        (0..f.nf)
+            .map(|i| {
+                Line::new(
+                    follower_color(i),
+                    width,
+                    f.series(|s| norm(s).get(i).copied().unwrap_or(f64::NAN)),
+                )
+            })
+            .collect()
+    };
     let (caption, y_desc) = if f.joint {
         ("joint torques", "‖τ‖ [N·m]")
     } else if with_moment {
@@ -1537,39 +1709,25 @@ fn fig5(f: &Fig, buf: &mut String) -> Res {
         y_desc,
         x_desc: if with_moment { "" } else { "t [s]" },
     };
-    effort_panel(&panels[0], &p, f.t_range, &force)?;
-    if with_moment {
-        let moment: Vec<Line> = (0..f.nf)
-            .map(|i| {
-                Line::new(
-                    follower_color(i),
-                    width,
-                    f.series(|s| s.moment_norm.get(i).copied().unwrap_or(f64::NAN)),
-                )
-            })
-            .collect();
+    if let Some(area) = panels.first() {
+        effort_panel(area, &p, f.t_range, &norm_lines(|s| &s.force_norm))?;
+    }
+    if let (true, Some(area)) = (with_moment, panels.get(1)) {
         let p = Panel {
             caption: "moments (roll, pitch, yaw)",
             y_desc: "‖τ_moment‖ [N·m]",
             x_desc: "t [s]",
         };
-        effort_panel(&panels[1], &p, f.t_range, &moment)?;
+        effort_panel(area, &p, f.t_range, &norm_lines(|s| &s.moment_norm))?;
     }
-    root.present()
+    root.present()?;
+    Ok(page)
 }
 
 /// Effort on a linear scale, or on a log scale when a short peak (typically the initial control
 /// jump) would flatten everything else: the peak exceeds 20× the median.
 fn effort_panel(area: &Area, p: &Panel, t: (f64, f64), lines: &[Line]) -> Res {
-    let mut values: Vec<f64> = lines
-        .iter()
-        .flat_map(|l| l.pts.iter().map(|&(_, v)| v))
-        .filter(|v| v.is_finite())
-        .collect();
-    values.sort_by(f64::total_cmp);
-    let median = values.get(values.len() / 2).copied().unwrap_or(0.0);
-    let peak = values.last().copied().unwrap_or(0.0);
-    if median > 0.0 && peak > 20.0 * median {
+    if wants_log(lines) {
         let caption = format!("{} (log scale)", p.caption);
         log_panel(
             area,
@@ -1583,4 +1741,118 @@ fn effort_panel(area: &Area, p: &Panel, t: (f64, f64), lines: &[Line]) -> Res {
     } else {
         time_panel(area, p, t, lines, None)
     }
+}
+
+/// Whether a short peak would flatten the rest on a linear axis: the peak exceeds 20× the median.
+fn wants_log(lines: &[Line]) -> bool {
+    let mut values: Vec<f64> = lines
+        .iter()
+        .flat_map(|l| l.pts.iter().map(|&(_, v)| v))
+        .filter(|v| v.is_finite())
+        .collect();
+    values.sort_by(f64::total_cmp);
+    let median = values.get(values.len() / 2).copied().unwrap_or(0.0);
+    let peak = values.last().copied().unwrap_or(0.0);
+    median > 0.0 && peak > 20.0 * median
+}
+
+// ---------------------------------------------------------------------------------------------
+// Generic time-series figure (reused by other commands, e.g. controller comparisons)
+
+/// One line of a [`time_series_figure`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    /// Legend text (the first [`LEGEND_MAX`] series are named, the rest summarised).
+    pub label: String,
+    /// Colour as `[r, g, b]` (e.g. from [`crate::palette::follower_rgb`]).
+    pub rgb: [u8; 3],
+    /// Line width [CSS px, 1/96 in] (default in the figures: 2).
+    pub width_px: f64,
+    /// `(t, value)` points, time ascending; non-finite points are skipped, and on a log axis
+    /// values ≤ 0 too.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Vertical axis of a [`time_series_figure`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum YAxis {
+    /// Linear, padded around the data.
+    Linear,
+    /// Logarithmic, labelled at whole decades (10⁻⁶ … 10¹).
+    Log,
+    /// Log when a short peak would flatten the rest on a linear axis (peak > 20× median), else linear.
+    Auto,
+}
+
+/// A figure of several coloured lines against time: title, legend row, one panel.
+#[derive(Clone, Copy, Debug)]
+pub struct TimeSeriesFigure<'a> {
+    /// Title across the top.
+    pub title: &'a str,
+    /// Small caption at the panel's top left ("" for none).
+    pub caption: &'a str,
+    /// Horizontal axis description, e.g. "t [s]".
+    pub x_label: &'a str,
+    /// Vertical axis description with its unit, e.g. "‖E₁‖ [m]".
+    pub y_label: &'a str,
+    /// Linear, log or automatic vertical axis.
+    pub y_axis: YAxis,
+    /// The lines, drawn in order (later on top).
+    pub series: &'a [Series],
+}
+
+/// Draw a [`TimeSeriesFigure`] as SVG at `size` (height ¾ of the width unless given), in the same
+/// fonts, sizes and layout as Figs. 2–5; write it with [`write_figure`].
+pub fn time_series_figure(fig: &TimeSeriesFigure, size: &FigureSize) -> anyhow::Result<String> {
+    let page = Page::new(
+        size.width_px,
+        size.height_px.unwrap_or(size.width_px * 0.75),
+    );
+    let mut keys: Vec<Key> = fig
+        .series
+        .iter()
+        .take(LEGEND_MAX)
+        .map(|s| Key::Line(rgb(s.rgb), s.width_px, s.label.clone()))
+        .collect();
+    if fig.series.len() > LEGEND_MAX {
+        keys.push(Key::Text(format!(
+            "+{} more",
+            fig.series.len() - LEGEND_MAX
+        )));
+    }
+    let lines: Vec<Line> = fig
+        .series
+        .iter()
+        .map(|s| Line::new(rgb(s.rgb), s.width_px, finite(s.points.iter().copied())))
+        .collect();
+    let mut bounds = Bounds::empty();
+    lines.iter().for_each(|l| bounds.add_all(&l.pts));
+    let t = match bounds.x {
+        (a, b) if a.is_finite() && b > a => (a, b),
+        (a, _) if a.is_finite() => (a, a + 1.0),
+        _ => (0.0, 1.0),
+    };
+    let mut buf = String::new();
+    let draw = |buf: &mut String| -> Res {
+        let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
+        let body = titled_with_legend(&root, page, fig.title, &keys)?;
+        let p = Panel {
+            caption: fig.caption,
+            y_desc: fig.y_label,
+            x_desc: fig.x_label,
+        };
+        let log = match fig.y_axis {
+            YAxis::Linear => false,
+            YAxis::Log => true,
+            YAxis::Auto => wants_log(&lines),
+        };
+        if log {
+            log_panel(&body, &p, t, &lines)?;
+        } else {
+            time_panel(&body, &p, t, &lines, None)?;
+        }
+        root.present()
+    };
+    draw(&mut buf).map_err(|e| anyhow::anyhow!("drawing \"{}\": {e}", fig.title))?;
+    Ok(finish_svg(buf, page))
 }
