@@ -1,37 +1,27 @@
 //! Colours and visuals in one place, so a follower has the same colour in the 3D view, the plots
-//! and the graph panel, in the light and the dark theme.
+//! and the graph panel, in the light and the dark theme. The colours themselves come from the
+//! core's [`crate::palette`], which the CLI's figures use too.
 
+use crate::palette;
 use egui::Color32;
 
-/// Tableau 10 without its grey (grey is the leaders' colour): distinct, colour-blind friendly.
-const FOLLOWER_PALETTE: [Color32; 9] = [
-    Color32::from_rgb(0x1f, 0x77, 0xb4),
-    Color32::from_rgb(0xff, 0x7f, 0x0e),
-    Color32::from_rgb(0x2c, 0xa0, 0x2c),
-    Color32::from_rgb(0xd6, 0x27, 0x28),
-    Color32::from_rgb(0x94, 0x67, 0xbd),
-    Color32::from_rgb(0x8c, 0x56, 0x4b),
-    Color32::from_rgb(0xe3, 0x77, 0xc2),
-    Color32::from_rgb(0xbc, 0xbd, 0x22),
-    Color32::from_rgb(0x17, 0xbe, 0xcf),
-];
+/// `[r, g, b]` from the core palette as an egui colour.
+const fn color([r, g, b]: [u8; 3]) -> Color32 {
+    Color32::from_rgb(r, g, b)
+}
 
-/// The leaders' colour (a neutral grey that reads on both backgrounds).
-pub const LEADER: Color32 = Color32::from_rgb(0x7f, 0x7f, 0x7f);
+/// The leaders' colour (a neutral grey that reads on both backgrounds; [`palette::LEADER_RGB`]).
+pub const LEADER: Color32 = color(palette::LEADER_RGB);
 /// A condition that holds.
-pub const OK: Color32 = Color32::from_rgb(0x2c, 0xa0, 0x2c);
+pub const OK: Color32 = color(palette::OK_RGB);
 /// A condition that fails.
-pub const BAD: Color32 = Color32::from_rgb(0xd6, 0x27, 0x28);
+pub const BAD: Color32 = color(palette::BAD_RGB);
 /// Something that cannot be decided or is only assumed.
-pub const ASSUMED: Color32 = Color32::from_rgb(0xe0, 0x9b, 0x00);
+pub const ASSUMED: Color32 = color(palette::ASSUMED_RGB);
 
-/// Colour of follower `i` (the palette first, then golden-ratio hues for large networks).
+/// Colour of follower `i`: the same as in the exported figures ([`palette::follower_rgb`]).
 pub fn follower(i: usize) -> Color32 {
-    if let Some(&c) = FOLLOWER_PALETTE.get(i) {
-        return c;
-    }
-    let hue = ((i as f32) * 0.618_034).fract();
-    egui::ecolor::Hsva::new(hue, 0.75, 0.85, 1.0).into()
+    color(palette::follower_rgb(i))
 }
 
 /// Linear RGBA for the 3D view.
@@ -112,8 +102,8 @@ mod tests {
 
     #[test]
     fn palette_is_distinct_for_the_first_followers() {
-        // The first nine followers get nine different colours, none of them the leaders' grey.
-        let cs: Vec<Color32> = (0..9).map(follower).collect();
+        // The first ten followers get ten different colours, none of them the leaders' grey.
+        let cs: Vec<Color32> = (0..10).map(follower).collect();
         for (a, ca) in cs.iter().enumerate() {
             assert_ne!(*ca, LEADER);
             for cb in &cs[a + 1..] {

@@ -217,12 +217,14 @@ pub(crate) fn parse_csv<R: std::io::Read>(
     reader: R,
     followers: &[String],
 ) -> anyhow::Result<FigureData> {
+    // Flexible: a row of the wrong length gets our message (row, counts, fix), not csv's.
     let mut r = csv::ReaderBuilder::new()
         .has_headers(true)
+        .flexible(true)
         .from_reader(reader);
     let header: Vec<String> = r
         .headers()
-        .context("reading the header row")?
+        .context("reading the header row (fix: re-run the scenario to write it again)")?
         .iter()
         .map(str::to_owned)
         .collect();
@@ -231,10 +233,12 @@ pub(crate) fn parse_csv<R: std::io::Read>(
     let mut samples = Vec::new();
     let mut record = csv::StringRecord::new();
     let mut row = 1usize;
-    while r
-        .read_record(&mut record)
-        .with_context(|| format!("row {}", row + 1))?
-    {
+    while r.read_record(&mut record).with_context(|| {
+        format!(
+            "row {} (fix: the file is damaged; re-run the scenario to write it again)",
+            row + 1
+        )
+    })? {
         row += 1;
         if record.len() != header.len() {
             bail!(
