@@ -110,10 +110,6 @@ impl Page {
     fn dim(self) -> (u32, u32) {
         (self.w as u32, self.h as u32)
     }
-
-    fn width_px(self) -> f64 {
-        f64::from(self.w) / f64::from(SUB)
-    }
 }
 
 /// The SVG's root with its physical size in points (the viewBox keeps the canvas units).
@@ -654,10 +650,20 @@ fn text_height(pt: f64) -> i32 {
 // ---------------------------------------------------------------------------------------------
 // Shared drawing pieces
 
+/// The title as drawn in a page `width` canvas units wide: whole when it fits, else only the part
+/// before its colon ("Top view (surge–sway)"), so the font keeps its size in narrow figures.
+fn fitted_title(title: &str, width: i32) -> &str {
+    let room = width - u(16.0);
+    if text_width(title, TITLE_PT) <= room {
+        return title;
+    }
+    title.split_once(": ").map_or(title, |(head, _)| head)
+}
+
 fn draw_title(root: &Area, title: &str) -> Res {
     let (w, _) = root.dim_in_pixel();
     root.draw(&Text::new(
-        title.to_string(),
+        fitted_title(title, w as i32).to_string(),
         (w as i32 / 2, u(9.0)),
         font(TITLE_PT).pos(Pos::new(HPos::Center, VPos::Top)),
     ))
@@ -772,10 +778,15 @@ fn draw_key_symbol(area: &Area, key: &Key, x: i32, y: i32) -> Res {
             uw(5.0),
             AXIS_GREY.stroke_width(uw(2.0)),
         )),
-        Key::Outline(_) => area.draw(&Rectangle::new(
-            [(x0 + d(2.0), y - d(6.0)), (x1 - d(2.0), y + d(6.0))],
-            HULL_BLACK.stroke_width(uw(1.5)),
-        )),
+        // A closed path, not a Rectangle: plotters' SVG <rect> has no stroke-width, which on the
+        // fine canvas would leave a 1/20 px outline.
+        Key::Outline(_) => {
+            let (l, r, t, b) = (x0 + d(2.0), x1 - d(2.0), y - d(6.0), y + d(6.0));
+            area.draw(&PathElement::new(
+                vec![(l, t), (r, t), (r, b), (l, b), (l, t)],
+                HULL_BLACK.stroke_width(uw(1.5)),
+            ))
+        }
         Key::Band(_) => area.draw(&Rectangle::new(
             [(x0, y - d(6.0)), (x1, y + d(6.0))],
             BAND_GREY.filled(),
@@ -956,10 +967,6 @@ fn fig3(f: &Fig, buf: &mut String) -> Res<Page> {
 }
 
 fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> Res<Page> {
-    let page = f.default_page();
-    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
-    root.fill(&WHITE)?;
-    draw_title(&root, title)?;
     let marks = vec![
         Key::Line(LEADER_GREY, 1.0, "leaders".into()),
         Key::Outline("leaders' hull".into()),
@@ -967,15 +974,24 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
         Key::Circle("equilibrium q_d".into()),
     ];
     let groups = [follower_keys(f), marks];
-    // A narrow figure (one journal column) cannot spare a legend column: rows on top instead.
-    let narrow = page.width_px() < NARROW_PX;
+    // A narrow figure (one journal column) cannot spare a legend column: rows on top instead,
+    // and (unless the height is given) the figure grows by them so the plot keeps its ¾ shape.
+    let narrow = f.size.width_px < NARROW_PX;
+    let row_keys: Vec<Key> = groups.iter().flatten().map(clone_key).collect();
+    let rows_h = legend_row_height(&row_keys, u(f.size.width_px));
+    let page = if narrow {
+        f.page(f.size.width_px * 0.75 + f64::from(rows_h) / f64::from(SUB))
+    } else {
+        f.default_page()
+    };
     let (legend_w, legend_h) = if narrow {
-        let all: Vec<&Key> = groups.iter().flatten().collect();
-        let keys: Vec<Key> = all.iter().map(|k| clone_key(k)).collect();
-        (0, legend_row_height(&keys, page.w))
+        (0, rows_h)
     } else {
         (legend_column_width(&groups), 0)
     };
+    let root = SVGBackend::with_string(buf, page.dim()).into_drawing_area();
+    root.fill(&WHITE)?;
+    draw_title(&root, title)?;
     let (plot_area, legend_area) = root.split_horizontally(page.w - legend_w);
 
     let followers: Vec<Vec<(f64, f64)>> = (0..f.nf)
@@ -1152,8 +1168,7 @@ fn plane_figure(f: &Fig, buf: &mut String, a: usize, b: usize, title: &str) -> R
     }
 
     if narrow {
-        let keys: Vec<Key> = groups.iter().flatten().map(clone_key).collect();
-        legend_row(&root, &keys, u(TITLE_H))?;
+        legend_row(&root, &row_keys, u(TITLE_H))?;
     } else {
         legend_column(&legend_area, &groups, u(TITLE_H + 20.0))?;
     }
