@@ -247,7 +247,7 @@ impl ControlLaw for PaperLaw {
         };
         Guarantee {
             law: "paper",
-            summary: "Theorem 1: every follower converges to the leaders' convex hull (e1 → 0, semi-global asymptotic) under Assumptions 1–5, (17), (18) and a k_s large enough for the initial conditions (semi-global); proved for undirected follower graphs. The conditions are sufficient, not necessary: the paper's own gains break (17) and still converge.".into(),
+            summary: "Proved in the paper: every follower converges to the leaders' convex hull (e1 → 0, semi-global asymptotic) under Assumptions 1–5, (17), (18) and a k_s large enough for the initial conditions (semi-global); proved for undirected follower graphs. The conditions are sufficient, not necessary: the paper's own gains break (17) and still converge.".into(),
             conditions: vec![
                 half("α1", self.alpha1),
                 half("α2", self.alpha2),
@@ -267,7 +267,7 @@ impl ControlLaw for PaperLaw {
                     name: "(18)".into(),
                     holds: None,
                     value: Some(chi_min),
-                    detail: format!("needs ‖Δa‖∞ + ‖Δb‖∞ / α2 < λ_min(χ), i.e. ‖Δa‖∞ + ‖Δb‖∞/{:.3} < {chi_min:.4} (Δa, Δb bound N_d and Ṅ_d, which depend on the unknown model and disturbance: not computable from the scenario)", self.alpha2),
+                    detail: format!("needs ‖Δa‖∞ + ‖Δb‖∞ / α2 < λ_min(χ), i.e. ‖Δa‖∞ + ‖Δb‖∞/{:.3} < {chi_min:.4} (Δa, Δb bound N_d and its time derivative, which depend on the unknown model and disturbance: not computable from the scenario)", self.alpha2),
                 },
             ],
         }
