@@ -243,7 +243,7 @@ fn overlay(
         ch.configure_mesh()
             .x_desc("t [s]")
             .y_desc(y_label)
-            .y_label_formatter(&|v| decade_label(*v))
+            .y_label_formatter(&|v| super::figures::log_tick_label(*v))
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(|e| err(&e))?;
@@ -262,24 +262,4 @@ fn overlay(
         root.present().map_err(|e| err(&e))?;
     }
     std::fs::write(path, svg).with_context(|| format!("writing {}", path.display()))
-}
-
-/// A log-axis tick label: 10ⁿ at powers of ten, blank elsewhere.
-fn decade_label(v: f64) -> String {
-    if v.is_nan() || v <= 0.0 {
-        return String::new();
-    }
-    let e = v.log10().round();
-    if (v / 10f64.powf(e) - 1.0).abs() > 1e-6 {
-        return String::new();
-    }
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let e = e as i64;
-    let digits: String = e
-        .unsigned_abs()
-        .to_string()
-        .chars()
-        .map(|d| SUP[(d as u8 - b'0') as usize])
-        .collect();
-    format!("10{}{digits}", if e < 0 { "⁻" } else { "" })
 }

@@ -597,7 +597,7 @@ fn tick_label(v: f64, span: f64) -> String {
 }
 
 /// Log-axis tick labels: powers of ten as 10ⁿ with superscript digits, other ticks blank.
-fn log_tick_label(v: f64) -> String {
+pub fn log_tick_label(v: f64) -> String {
     if v.is_nan() || v <= 0.0 {
         return String::new();
     }
