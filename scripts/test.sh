@@ -24,6 +24,7 @@ step "app UI tests (egui_kittest, no GPU)"
 cargo test --test app_ui
 cargo test --test app_bad_input
 cargo test --test app_compare
+cargo test --test app_sweep
 step "one hour of simulated time, memory bounded (counting allocator)"
 cargo test --test long_run
 step "native app under Xvfb"

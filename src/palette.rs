@@ -64,6 +64,80 @@ pub fn relative_luminance([r, g, b]: [u8; 3]) -> f64 {
     0.2126 * lin(r) + 0.7152 * lin(g) + 0.0722 * lin(b)
 }
 
+/// Viridis at 9 stops (matplotlib's), interpolated linearly: the sweep heatmaps' scale
+/// (perceptually uniform, readable in greyscale and by colour-blind readers).
+const VIRIDIS: [[u8; 3]; 9] = [
+    [68, 1, 84],
+    [71, 44, 122],
+    [59, 81, 139],
+    [44, 113, 142],
+    [33, 144, 141],
+    [39, 173, 129],
+    [92, 200, 99],
+    [170, 220, 50],
+    [253, 231, 37],
+];
+
+/// Viridis at `t` in 0..1 (clamped).
+pub fn viridis_rgb(t: f64) -> [u8; 3] {
+    let t = t.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
+    let k = (t.floor() as usize).min(VIRIDIS.len() - 2);
+    let f = t - k as f64;
+    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
+    let mix = |x: u8, y: u8| (f64::from(x) + f * (f64::from(y) - f64::from(x))).round() as u8;
+    [mix(a[0], b[0]), mix(a[1], b[1]), mix(a[2], b[2])]
+}
+
+/// A heatmap's colour scale over the finite values shown: linear, or logarithmic when they are
+/// all positive and span more than two decades (the CLI's SVG heatmaps and the app's Sweep panel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColourScale {
+    /// Smallest finite value.
+    pub lo: f64,
+    /// Largest finite value.
+    pub hi: f64,
+    /// Logarithmic.
+    pub log: bool,
+}
+
+impl ColourScale {
+    /// The scale of `values` (non-finite ones ignored); `None` without a finite value.
+    pub fn fit(values: impl IntoIterator<Item = f64>) -> Option<Self> {
+        let (lo, hi) = values
+            .into_iter()
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        (lo <= hi).then_some(Self {
+            lo,
+            hi,
+            log: lo > 0.0 && hi / lo > 100.0,
+        })
+    }
+
+    /// Where `v` falls, 0 (lo) to 1 (hi); 0.5 when every value is the same.
+    pub fn norm(&self, v: f64) -> f64 {
+        if self.hi.partial_cmp(&self.lo) != Some(std::cmp::Ordering::Greater) {
+            return 0.5;
+        }
+        if self.log {
+            (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        }
+    }
+
+    /// The value at `t` in 0..1 (the colour bar's labels).
+    pub fn value_at(&self, t: f64) -> f64 {
+        if self.log {
+            (self.lo.ln() + t * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + t * (self.hi - self.lo)
+        }
+    }
+}
+
 /// HSL (each in 0..1) to sRGB bytes.
 fn hsl_to_rgb(h: f64, s: f64, l: f64) -> [u8; 3] {
     let q = if l < 0.5 {
@@ -114,5 +188,20 @@ mod tests {
             let d = (relative_luminance(w[0]) - relative_luminance(w[1])).abs();
             assert!(d >= 0.04, "{:?} vs {:?}: Δ luminance {d:.3}", w[0], w[1]);
         }
+    }
+
+    #[test]
+    fn viridis_gets_lighter_and_the_scale_goes_log_past_two_decades() {
+        // Viridis rises monotonically in luminance (it reads in greyscale).
+        let l: Vec<f64> = (0..=20)
+            .map(|k| relative_luminance(viridis_rgb(f64::from(k) / 20.0)))
+            .collect();
+        assert!(l.windows(2).all(|w| w[1] > w[0]), "{l:?}");
+        let lin = ColourScale::fit([1.0, 50.0, f64::NAN]).expect("finite values");
+        assert!(!lin.log && (lin.norm(25.5) - 0.5).abs() < 1e-12);
+        let log = ColourScale::fit([1e-4, 1e-1, f64::INFINITY]).expect("finite values");
+        assert!(log.log && (log.norm(1e-2) - 2.0 / 3.0).abs() < 1e-12);
+        assert!((log.value_at(1.0 / 3.0) - 1e-3).abs() < 1e-15);
+        assert_eq!(ColourScale::fit([f64::NAN]), None);
     }
 }

@@ -581,50 +581,150 @@ pub fn run_one(plan: &Plan, k: usize) -> Row {
 
 /// [`run_one`] with `adjust` applied to the run's scenario first (the fuzzer bounds its horizon).
 pub fn run_adjusted(plan: &Plan, k: usize, adjust: impl FnOnce(&mut Scenario)) -> Row {
-    let values: Vec<String> = plan.point(k).iter().map(|l| l.text.clone()).collect();
-    let failed = |seed: u64, why: String| Row {
-        run: k,
-        values: values.clone(),
-        seed,
-        metrics: vec![f64::NAN; METRICS.len()],
-        completed: false,
-        error: Some(why),
-        state_digest: String::new(),
-    };
-    let mut s = match plan.scenario(k) {
-        Ok(s) => s,
-        Err(e) => return failed(plan.base.seed, format!("invalid: {e}")),
-    };
-    adjust(&mut s);
-    let mut run = match Run::new(&s, RUN_HISTORY_BYTES) {
-        Ok(r) => r,
-        Err(report) => {
-            return failed(
-                s.seed,
-                format!("invalid: {}", report.to_string().replace('\n', "; ")),
-            );
+    match Job::start(plan, k, adjust) {
+        Ok(mut job) => loop {
+            if let Some(row) = job.advance(u64::MAX) {
+                return row;
+            }
+        },
+        Err(row) => row,
+    }
+}
+
+/// One run of a sweep, stepped to its horizon in slices of steps: the app's sweep panel steps
+/// jobs a few milliseconds per frame (or per cancellation check on a worker thread), and
+/// [`run_one`] steps one at once; the steps, and so the row, are the same.
+pub struct Job {
+    run: Run,
+    k: usize,
+    values: Vec<String>,
+    seed: u64,
+    /// The horizon as a step index (as [`Run::run_to`] rounds it).
+    target: u64,
+}
+
+impl Job {
+    /// Build run `k` of `plan` (with `adjust` applied to its scenario); an invalid combination
+    /// is its row at once.
+    pub fn start(plan: &Plan, k: usize, adjust: impl FnOnce(&mut Scenario)) -> Result<Self, Row> {
+        let values: Vec<String> = plan.point(k).iter().map(|l| l.text.clone()).collect();
+        let failed = |seed: u64, why: String| Row {
+            run: k,
+            values: values.clone(),
+            seed,
+            metrics: vec![f64::NAN; METRICS.len()],
+            completed: false,
+            error: Some(why),
+            state_digest: String::new(),
+        };
+        let mut s = match plan.scenario(k) {
+            Ok(s) => s,
+            Err(e) => return Err(failed(plan.base.seed, format!("invalid: {e}"))),
+        };
+        adjust(&mut s);
+        let run = match Run::new(&s, RUN_HISTORY_BYTES) {
+            Ok(r) => r,
+            Err(report) => {
+                return Err(failed(
+                    s.seed,
+                    format!("invalid: {}", report.to_string().replace('\n', "; ")),
+                ));
+            }
+        };
+        let target = (s.integration.t_end_secs / run.sim().dt_secs()).round() as u64;
+        Ok(Self {
+            run,
+            k,
+            values,
+            seed: s.seed,
+            target,
+        })
+    }
+
+    /// Take up to `steps` more steps; the row once the run has reached its horizon or stopped.
+    pub fn advance(&mut self, steps: u64) -> Option<Row> {
+        let stop = self
+            .run
+            .sim()
+            .step_index()
+            .saturating_add(steps)
+            .min(self.target);
+        while self.run.sim().step_index() < stop {
+            if let Err(e) = self.run.step() {
+                return Some(self.row(Some(e.to_string())));
+            }
         }
-    };
-    let result = run.run_to(s.integration.t_end_secs, |_| {});
-    let latest = run.latest();
-    let (maxf, maxm) = run.max_effort();
-    let fold = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
-    let metrics = vec![
-        run.containment_time().unwrap_or(f64::NAN),
-        latest.map_or(f64::NAN, |x| x.e1_norm),
-        latest.map_or(f64::NAN, |x| fold(&x.hull_distance_configuration)),
-        latest.map_or(f64::NAN, |x| fold(&x.hull_distance_position)),
-        fold(maxf),
-        fold(maxm),
-    ];
-    Row {
-        run: k,
-        values,
-        seed: s.seed,
-        metrics,
-        completed: result.is_ok(),
-        error: result.err().map(|e| e.to_string()),
-        state_digest: crate::digest::hex(crate::digest::state_digest(run.sim().state())),
+        (self.run.sim().step_index() >= self.target).then(|| self.row(None))
+    }
+
+    /// Fraction of the horizon done.
+    pub fn progress(&self) -> f64 {
+        if self.target == 0 {
+            1.0
+        } else {
+            self.run.sim().step_index() as f64 / self.target as f64
+        }
+    }
+
+    fn row(&self, error: Option<String>) -> Row {
+        let run = &self.run;
+        let latest = run.latest();
+        let (maxf, maxm) = run.max_effort();
+        let fold = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+        let metrics = vec![
+            run.containment_time().unwrap_or(f64::NAN),
+            latest.map_or(f64::NAN, |x| x.e1_norm),
+            latest.map_or(f64::NAN, |x| fold(&x.hull_distance_configuration)),
+            latest.map_or(f64::NAN, |x| fold(&x.hull_distance_position)),
+            fold(maxf),
+            fold(maxm),
+        ];
+        Row {
+            run: self.k,
+            values: self.values.clone(),
+            seed: self.seed,
+            metrics,
+            completed: error.is_none(),
+            error,
+            state_digest: crate::digest::hex(crate::digest::state_digest(run.sim().state())),
+        }
+    }
+}
+
+/// The columns of `results.csv` for a sweep over `paths` (the CLI's file and the app's export).
+pub fn header(paths: &[String]) -> Vec<String> {
+    let mut h = vec!["run".to_owned()];
+    h.extend(paths.iter().cloned());
+    // The seed each run used, unless it is an axis already.
+    if !paths.iter().any(|p| p == "seed") {
+        h.push("seed".into());
+    }
+    h.extend(METRICS.iter().map(|m| (*m).to_owned()));
+    h.extend(["completed", "error", "wall_secs", "state_digest"].map(str::to_owned));
+    h
+}
+
+impl Row {
+    /// The row's cells under [`header`]`(paths)`, with the run's wall time.
+    pub fn record(&self, paths: &[String], wall_secs: f64) -> Vec<String> {
+        let cell = |v: f64| {
+            if v.is_nan() {
+                String::new()
+            } else {
+                v.to_string()
+            }
+        };
+        let mut rec = vec![self.run.to_string()];
+        rec.extend(self.values.iter().cloned());
+        if !paths.iter().any(|p| p == "seed") {
+            rec.push(self.seed.to_string());
+        }
+        rec.extend(self.metrics.iter().map(|&v| cell(v)));
+        rec.push(self.completed.to_string());
+        rec.push(self.error.clone().unwrap_or_default());
+        rec.push(format!("{wall_secs:.4}"));
+        rec.push(self.state_digest.clone());
+        rec
     }
 }
 

@@ -258,6 +258,35 @@ async function run(args) {
             await cmp.page.close();
         }
 
+        // 9b. The Sweep tab, time-sliced inside frames: index.html?preset=demo-2d&sweep=run starts its default sweep
+        //     on load. Its runs finish while frames keep coming; the longest frame gap and the frame rate while it
+        //     sweeps are recorded.
+        {
+            const sw = await newRecordedPage(browser);
+            const swUrl = new URL(args.url);
+            swUrl.searchParams.set('preset', 'demo-2d');
+            swUrl.searchParams.set('sweep', 'run');
+            await sw.page.goto(swUrl.href, { waitUntil: 'load', timeout: timeoutMs });
+            let s = await waitForStatus(sw.page, (x) => x.scenario === 'demo-2d' && x.sweep?.done >= 1,
+                'the Sweep tab finishing a first run', 60_000, sw.errors);
+            await sleep(3000);
+            const during = await readStatus(sw.page);
+            s = await waitForStatus(sw.page, (x) => x.sweep && !x.sweep.running, 'the sweep finishing', 240_000, sw.errors);
+            check(s.sweep.done === s.sweep.total && s.sweep.threads === 0,
+                `the sweep did not finish time-sliced: ${JSON.stringify(s.sweep)}`);
+            check(!s.last_error, `the Sweep tab reports an error: ${s.last_error}`);
+            check(sw.errors.console.length === 0, `console errors while sweeping:\n  ${sw.errors.console.join('\n  ')}`);
+            check(sw.errors.page.length === 0, `page errors while sweeping:\n  ${sw.errors.page.join('\n  ')}`);
+            const swShot = join(outDir, `${args.label}-sweep.png`);
+            await sw.page.screenshot({ path: swShot });
+            result.sweep = {
+                runs: s.sweep.total, wall_secs: s.sweep.wall_secs, runs_per_sec: s.sweep.total / s.sweep.wall_secs,
+                fps_while_sweeping: during.shell_fps, max_frame_gap_ms_while_sweeping: during.max_frame_gap_ms,
+                screenshot: swShot,
+            };
+            await sw.page.close();
+        }
+
         // 10. The app still runs after all that blocking work, and nothing went wrong along the way.
         status = await readStatus(page);
         const framesBefore = status.frames;
@@ -294,6 +323,11 @@ if (r.ok) {
     if (r.compare) {
         console.log(`  compare: ${r.compare.variants.join(', ')} advanced from t = ${r.compare.t_before.map((t) => fmt(t, 2)).join('/')} ` +
             `to ${r.compare.t_after.map((t) => fmt(t, 2)).join('/')} s in 3 s; screenshot ${r.compare.screenshot}`);
+    }
+    if (r.sweep) {
+        console.log(`  sweep: ${r.sweep.runs} runs time-sliced in ${fmt(r.sweep.wall_secs, 1)} s (${fmt(r.sweep.runs_per_sec, 1)} runs/s); ` +
+            `while sweeping ${fmt(r.sweep.fps_while_sweeping)} fps, longest frame gap ${fmt(r.sweep.max_frame_gap_ms_while_sweeping, 0)} ms; ` +
+            `screenshot ${r.sweep.screenshot}`);
     }
     for (const d of r.digests ?? []) {
         console.log(`  digest ${d.spec.padEnd(16)} ${d.match ? 'match' : 'MISMATCH'}: ${d.wasm.steps} steps, ` +

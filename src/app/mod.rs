@@ -16,6 +16,7 @@ mod panels;
 pub mod plots;
 pub mod scene;
 pub mod stepper;
+pub mod sweep;
 pub mod theme;
 pub mod topology;
 pub mod view3d;
@@ -84,6 +85,8 @@ pub enum SideTab {
     Scenario,
     /// Compare mode: variants run beside the scenario, and the live comparison table.
     Compare,
+    /// A grid sweep over one or two fields, as a heatmap.
+    Sweep,
 }
 
 impl Default for UiSettings {
@@ -131,6 +134,23 @@ pub struct AppStatus {
     pub digest: String,
     /// Compare mode's variants (empty when it is off).
     pub variants: Vec<VariantStatus>,
+    /// The Sweep tab's sweep, once one was started.
+    pub sweep: Option<SweepStatus>,
+}
+
+/// The Sweep tab's sweep in [`AppStatus`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepStatus {
+    /// Runs finished.
+    pub done: usize,
+    /// Runs in all.
+    pub total: usize,
+    /// Still running.
+    pub running: bool,
+    /// Worker threads (0: time-sliced inside frames).
+    pub threads: usize,
+    /// Wall time so far [s].
+    pub wall_secs: f64,
 }
 
 /// One Compare-mode variant in [`AppStatus`].
@@ -190,6 +210,8 @@ pub struct ContainmentApp {
     compare: compare::CompareMode,
     /// Why the run stopped, if it did (the comparison table's base row).
     stopped: Option<SimError>,
+    /// The Sweep tab: its form, the current sweep and its rows.
+    sweep: sweep::SweepPanel,
 }
 
 impl ContainmentApp {
@@ -219,6 +241,11 @@ impl ContainmentApp {
             }
             app.status_file = std::env::var_os("CONTAINMENT_STATUS_FILE")
                 .map(|p| (std::path::PathBuf::from(p), f64::NEG_INFINITY));
+            // CONTAINMENT_SWEEP=run opens the Sweep tab and starts its default sweep.
+            if std::env::var("CONTAINMENT_SWEEP").is_ok_and(|v| v == "run") {
+                app.settings.side_tab = SideTab::Sweep;
+                app.start_sweep();
+            }
         }
         #[cfg(target_arch = "wasm32")]
         {
@@ -230,6 +257,11 @@ impl ContainmentApp {
                 app.error = Some(theme::plain(&format!(
                     "?preset={name}: {e} (the paper preset runs instead)"
                 )));
+            }
+            // index.html?sweep=run opens the Sweep tab and starts its default sweep.
+            if web::query_param("sweep").as_deref() == Some("run") {
+                app.settings.side_tab = SideTab::Sweep;
+                app.start_sweep();
             }
         }
         theme::install_fonts(&cc.egui_ctx);
@@ -287,6 +319,7 @@ impl ContainmentApp {
             status_file: None,
             compare: compare::CompareMode::default(),
             stopped: None,
+            sweep: sweep::SweepPanel::default(),
         }
     }
 
@@ -382,12 +415,29 @@ impl ContainmentApp {
                     }
                 })
                 .collect(),
+            sweep: self.sweep.sweep.as_ref().map(|s| SweepStatus {
+                done: s.progress().0,
+                total: s.progress().1,
+                running: s.running(),
+                threads: s.threads(),
+                wall_secs: s.wall_secs,
+            }),
         }
     }
 
     /// Compare mode's state.
     pub fn compare(&self) -> &compare::CompareMode {
         &self.compare
+    }
+
+    /// The Sweep tab's state.
+    pub fn sweep_panel(&self) -> &sweep::SweepPanel {
+        &self.sweep
+    }
+
+    /// The Sweep tab's state, mutably (its form; tests).
+    pub fn sweep_panel_mut(&mut self) -> &mut sweep::SweepPanel {
+        &mut self.sweep
     }
 
     /// Compare mode's state, mutably (its form; tests).
@@ -607,6 +657,7 @@ impl ContainmentApp {
         }
         self.advance(real_dt);
         self.refresh_check();
+        self.sweep.poll();
     }
 
     /// Advance the simulation for one frame of `real_dt` seconds.
@@ -690,7 +741,7 @@ impl ContainmentApp {
         });
         self.swarm_window(ui.ctx());
 
-        if self.playing && self.scrub.is_none() {
+        if self.playing && self.scrub.is_none() || self.sweep.running() {
             ui.ctx().request_repaint();
         }
     }

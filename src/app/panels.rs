@@ -291,7 +291,7 @@ impl ContainmentApp {
             )
             .on_hover_text(list.join("\n"));
         }
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.selectable_value(
                 &mut self.settings.side_tab,
                 SideTab::Gains,
@@ -315,6 +315,17 @@ impl ContainmentApp {
             ui.selectable_value(
                 &mut self.settings.side_tab,
                 SideTab::Compare,
+                RichText::new(label).strong(),
+            );
+            let label = if self.sweep.running() {
+                let (done, total) = self.sweep.sweep.as_ref().map_or((0, 0), |s| s.progress());
+                format!("Sweep ({done}/{total})")
+            } else {
+                "Sweep".to_owned()
+            };
+            ui.selectable_value(
+                &mut self.settings.side_tab,
+                SideTab::Sweep,
                 RichText::new(label).strong(),
             );
         });
@@ -342,6 +353,7 @@ impl ContainmentApp {
                     }
                 }
                 SideTab::Scenario => self.scenario_tab(ui),
+                SideTab::Sweep => self.sweep_tab(ui),
                 SideTab::Compare => {
                     let was = self.compare.is_active();
                     let refused = self.compare.error.clone();

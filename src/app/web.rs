@@ -189,6 +189,15 @@ impl WebShell {
         }
     }
 
+    /// The longest gap between two frames of the last [`FPS_WINDOW_MS`] [ms] (0 before two frames).
+    fn max_frame_gap_ms(&self) -> f64 {
+        self.recent_frame_ms
+            .iter()
+            .zip(self.recent_frame_ms.iter().skip(1))
+            .map(|(a, b)| b - a)
+            .fold(0.0, f64::max)
+    }
+
     /// Write the status object to `window.__containment` (its fields are listed in `web/e2e.mjs`).
     fn publish(&mut self, now_ms: f64) {
         let app = app_status_json(&self.app);
@@ -207,6 +216,7 @@ impl WebShell {
             "first_frame_ms": self.first_frame_ms,
             "first_sim_advance_ms": self.first_sim_advance_ms,
             "shell_fps": self.shell_fps(),
+            "max_frame_gap_ms": self.max_frame_gap_ms(),
         });
         if let (Some(obj), serde_json::Value::Object(app)) = (status.as_object_mut(), app) {
             obj.extend(app);

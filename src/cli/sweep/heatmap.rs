@@ -4,32 +4,16 @@
 //! with a colour bar. A cell without a finite value (never contained, diverged) is hatched grey.
 
 use super::Meta;
+use crate::palette::ColourScale;
 use crate::sweep::METRICS;
 use anyhow::Context as _;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Viridis at 9 stops (matplotlib's), interpolated linearly.
-const VIRIDIS: [(u8, u8, u8); 9] = [
-    (68, 1, 84),
-    (71, 44, 122),
-    (59, 81, 139),
-    (44, 113, 142),
-    (33, 144, 141),
-    (39, 173, 129),
-    (92, 200, 99),
-    (170, 220, 50),
-    (253, 231, 37),
-];
-
 fn viridis(t: f64) -> RGBColor {
-    let t = t.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
-    let k = (t.floor() as usize).min(VIRIDIS.len() - 2);
-    let f = t - k as f64;
-    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
-    let mix = |x: u8, y: u8| (f64::from(x) + f * (f64::from(y) - f64::from(x))).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    let [r, g, b] = crate::palette::viridis_rgb(t);
+    RGBColor(r, g, b)
 }
 
 /// A file-name-safe form of a field path.
@@ -111,25 +95,9 @@ fn draw(
     (y_name, y_levels): (&str, &[String]),
     grid: &[Vec<f64>],
 ) -> anyhow::Result<()> {
-    let finite: Vec<f64> = grid
-        .iter()
-        .flatten()
-        .copied()
-        .filter(|v| v.is_finite())
-        .collect();
-    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let log = lo > 0.0 && hi / lo > 100.0;
-    let norm = |v: f64| -> f64 {
-        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-            return 0.5;
-        }
-        if log {
-            (v.ln() - lo.ln()) / (hi.ln() - lo.ln())
-        } else {
-            (v - lo) / (hi - lo)
-        }
-    };
+    let scale = ColourScale::fit(grid.iter().flatten().copied());
+    let log = scale.is_some_and(|s| s.log);
+    let norm = |v: f64| scale.map_or(0.5, |s| s.norm(v));
     let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("drawing {}: {e}", path.display());
     let mut svg = String::new();
     {
@@ -137,9 +105,9 @@ fn draw(
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let (main, bar) = root.split_horizontally(700);
         let (nx, ny) = (x_levels.len(), y_levels.len());
-        let scale = if log { " (log colour scale)" } else { "" };
+        let suffix = if log { " (log colour scale)" } else { "" };
         let mut chart = ChartBuilder::on(&main)
-            .caption(format!("{title}{scale}"), ("sans-serif", 18))
+            .caption(format!("{title}{suffix}"), ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(50)
             .y_label_area_size(90)
@@ -196,24 +164,13 @@ fn draw(
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..1.0, 0.0..1.0)
             .map_err(|e| err(&e))?;
-        let value_at = |t: f64| {
-            if log {
-                (lo.ln() + t * (hi.ln() - lo.ln())).exp()
-            } else {
-                lo + t * (hi - lo)
-            }
-        };
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
             .y_labels(6)
             .y_label_style(("sans-serif", 12))
             .y_label_formatter(&|t| {
-                if finite.is_empty() {
-                    String::new()
-                } else {
-                    format!("{:.3e}", value_at(*t))
-                }
+                scale.map_or_else(String::new, |s| format!("{:.3e}", s.value_at(*t)))
             })
             .draw()
             .map_err(|e| err(&e))?;

@@ -7,7 +7,7 @@
 mod heatmap;
 
 use super::{CliError, invalid, load_scenario};
-use crate::sweep::{self, METRICS, Mode, Plan, Row, SweepSpec};
+use crate::sweep::{self, Mode, Plan, Row, SweepSpec, header};
 use anyhow::Context as _;
 use std::collections::BTreeMap;
 use std::io::IsTerminal as _;
@@ -165,7 +165,6 @@ pub fn run_sweep(
         b
     });
     let start = std::time::Instant::now();
-    let seed_column = !plan.paths.iter().any(|p| p == "seed");
     let failures = std::sync::atomic::AtomicUsize::new(0);
     let finished = std::sync::atomic::AtomicUsize::new(0);
     let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
@@ -177,7 +176,7 @@ pub fn run_sweep(
             failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         if let Ok(mut w) = writer.lock()
-            && let Err(e) = append(&mut w, &row, seed_column, wall)
+            && let Err(e) = append(&mut w, &row, &plan.paths, wall)
             && let Ok(mut slot) = write_error.lock()
         {
             slot.get_or_insert(e);
@@ -234,18 +233,6 @@ fn run_all(todo: &[usize], _threads: Option<usize>, one: &(dyn Fn(usize) + Sync)
     todo.iter().for_each(|&k| one(k));
 }
 
-fn header(paths: &[String]) -> Vec<String> {
-    let mut h = vec!["run".to_owned()];
-    h.extend(paths.iter().cloned());
-    // The seed each run used, unless it is an axis already.
-    if !paths.iter().any(|p| p == "seed") {
-        h.push("seed".into());
-    }
-    h.extend(METRICS.iter().map(|m| (*m).to_owned()));
-    h.extend(["completed", "error", "wall_secs", "state_digest"].map(str::to_owned));
-    h
-}
-
 /// The rows already in `results.csv`, by run index; a row cut short by an interruption is
 /// dropped (its run runs again).
 fn read_done(path: &Path, paths: &[String]) -> anyhow::Result<BTreeMap<usize, Vec<String>>> {
@@ -299,31 +286,13 @@ fn open_results(
         .from_writer(file))
 }
 
-fn cell(v: f64) -> String {
-    if v.is_nan() {
-        String::new()
-    } else {
-        v.to_string()
-    }
-}
-
 fn append(
     w: &mut csv::Writer<std::fs::File>,
     row: &Row,
-    seed_column: bool,
+    paths: &[String],
     wall: f64,
 ) -> anyhow::Result<()> {
-    let mut rec = vec![row.run.to_string()];
-    rec.extend(row.values.iter().cloned());
-    if seed_column {
-        rec.push(row.seed.to_string());
-    }
-    rec.extend(row.metrics.iter().map(|&v| cell(v)));
-    rec.push(row.completed.to_string());
-    rec.push(row.error.clone().unwrap_or_default());
-    rec.push(format!("{wall:.4}"));
-    rec.push(row.state_digest.clone());
-    w.write_record(&rec)?;
+    w.write_record(row.record(paths, wall))?;
     // Each row reaches the disk as it finishes: an interrupted sweep loses at most the runs in flight.
     w.flush()?;
     Ok(())
