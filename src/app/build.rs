@@ -1,6 +1,9 @@
 //! Turning a run (live, or a scrubbed sample) into the plain [`Scene3d`] the 3D view draws.
 //! Work is bounded for large networks: trails are downsampled to a fixed number of points, and
 //! above [`MAX_TRAILS`] followers only every k-th follower gets a trail and an equilibrium ring.
+//! The optional force arrows (buoyancy, current) are built in [`arrows`].
+
+pub mod arrows;
 
 use super::scene::{BodyShape, FollowerDraw, Polyline, Scene3d};
 use super::theme;

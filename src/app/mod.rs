@@ -3,7 +3,7 @@
 //! [`ContainmentApp`] owns one [`Run`] (plus Compare mode's variants, [`compare`]) and drives it
 //! at a fixed dt ([`stepper`]); each frame it builds a plain [`scene::Scene3d`] ([`build`]) for
 //! the 3D view, and draws (in `panels`) the run controls, the live gain panel ([`gains`]), the
-//! graph editor ([`topology`]), the plots ([`plots`]) and the history scrubber. Colours come from
+//! graph editor ([`topology`]), the vehicle panel ([`vehicle`]), the plots ([`plots`]) and the history scrubber. Colours come from
 //! [`theme`]. Files go through [`files`]. The UI is a
 //! function of `&mut self` and an `egui::Ui` ([`ContainmentApp::ui_root`]), so headless tests
 //! drive exactly what a window shows.
@@ -18,6 +18,7 @@ pub mod scene;
 pub mod stepper;
 pub mod theme;
 pub mod topology;
+pub mod vehicle;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
@@ -84,6 +85,8 @@ pub enum SideTab {
     Scenario,
     /// Compare mode: variants run beside the scenario, and the live comparison table.
     Compare,
+    /// The followers' plants (AUV parameters, current, actuator), edited by re-simulating.
+    Vehicle,
 }
 
 impl Default for UiSettings {
@@ -190,6 +193,8 @@ pub struct ContainmentApp {
     compare: compare::CompareMode,
     /// Why the run stopped, if it did (the comparison table's base row).
     stopped: Option<SimError>,
+    /// The Vehicle tab's target and draft.
+    vehicle: vehicle::VehiclePanel,
 }
 
 impl ContainmentApp {
@@ -287,6 +292,7 @@ impl ContainmentApp {
             status_file: None,
             compare: compare::CompareMode::default(),
             stopped: None,
+            vehicle: vehicle::VehiclePanel::default(),
         }
     }
 
@@ -429,6 +435,7 @@ impl ContainmentApp {
                 self.source = source.to_owned();
                 self.gain_target = None;
                 self.gain_error = None;
+                self.vehicle = vehicle::VehiclePanel::default();
                 self.plot_followers = (0..nf.min(DEFAULT_PLOTTED)).collect();
                 self.error = None;
                 if self.notice.is_none() {

@@ -317,6 +317,11 @@ impl ContainmentApp {
                 SideTab::Compare,
                 RichText::new(label).strong(),
             );
+            ui.selectable_value(
+                &mut self.settings.side_tab,
+                SideTab::Vehicle,
+                RichText::new("Vehicle").strong(),
+            );
         });
         ui.separator();
         egui::ScrollArea::vertical()
@@ -342,6 +347,7 @@ impl ContainmentApp {
                     }
                 }
                 SideTab::Scenario => self.scenario_tab(ui),
+                SideTab::Vehicle => self.vehicle_tab(ui),
                 SideTab::Compare => {
                     let was = self.compare.is_active();
                     let refused = self.compare.error.clone();
@@ -446,8 +452,7 @@ impl ContainmentApp {
 
     pub(super) fn view(&mut self, ui: &mut egui::Ui, gpu: bool) {
         let at = Instant3d::at(&self.run, self.scrub);
-        let mut scene = build::build_scene(&self.run, &at);
-        self.compare.add_to_scene(&mut scene, self.scrub);
+        let scene = self.scene_at(&at);
         if self.compare.is_active() {
             ui.horizontal_wrapped(|ui| {
                 ui.label(RichText::new("Compare:").small().strong());
@@ -489,11 +494,37 @@ impl ContainmentApp {
                 .strong(),
             );
         }
+        if !gpu {
+            ui.checkbox(&mut self.settings.view3d.forces, "Forces");
+        }
+        if self.settings.view3d.forces
+            && let Some(text) = build::arrows::legend(&self.run, at.t_secs)
+        {
+            ui.label(RichText::new(text).small());
+        }
         if gpu {
             self.settings.view3d.ui(ui, &scene);
         } else {
             flat_view(ui, &scene);
         }
+    }
+
+    /// The scene the view draws at `at`: the run, Compare mode's variants and, with the "Forces"
+    /// toggle, the buoyancy and current arrows.
+    pub fn scene_at(&self, at: &Instant3d) -> scene::Scene3d {
+        let mut scene = build::build_scene(&self.run, at);
+        if self.settings.view3d.forces {
+            scene
+                .polylines
+                .extend(build::arrows::force_arrows(&self.run, at));
+        }
+        self.compare.add_to_scene(&mut scene, self.scrub);
+        scene
+    }
+
+    /// The scene the view draws now (live, or at the scrubbed instant).
+    pub fn scene(&self) -> scene::Scene3d {
+        self.scene_at(&Instant3d::at(&self.run, self.scrub))
     }
 
     pub(super) fn swarm_window(&mut self, ctx: &egui::Context) {
@@ -645,6 +676,15 @@ fn flat_view(ui: &mut egui::Ui, scene: &scene::Scene3d) {
         )
     };
     let grey = Color32::from_gray(130);
+    for p in &scene.polylines {
+        let colour =
+            egui::Rgba::from_rgba_unmultiplied(p.color[0], p.color[1], p.color[2], p.color[3]);
+        let pts: Vec<egui::Pos2> = p.points.iter().map(to).collect();
+        painter.add(egui::Shape::line(
+            pts,
+            egui::Stroke::new(p.width_px, colour),
+        ));
+    }
     for e in &scene.hull_edges {
         if let (Some(a), Some(b)) = (
             scene.hull_vertices.get(e[0] as usize),

@@ -5,6 +5,8 @@
 //! percentile and maximum instead of per-follower lines (memoised per sample in [`PlotCache`]),
 //! so the number of lines never grows with the swarm.
 
+pub mod effort;
+
 use super::theme;
 use crate::sim::Run;
 use crate::sim::metrics::{self, Sample};
@@ -739,6 +741,16 @@ pub fn plots_ui(
         }
         PlotTab::Compare => {}
         PlotTab::Effort => {
+            let actuated = !summary && effort::any_actuator(run, followers);
+            if actuated {
+                let sat = effort::saturation_line(run, followers).unwrap_or_default();
+                ui.label(
+                    egui::RichText::new(format!(
+                        "solid: effort applied by the actuator · faded: commanded by the law   {sat}"
+                    ))
+                    .small(),
+                );
+            }
             let size = if m > 3 { cell(2, 1) } else { cell(1, 1) };
             ui.horizontal(|ui| {
                 let (f, mo) = if summary {
@@ -746,6 +758,9 @@ pub fn plots_ui(
                         quantile_curves(&|q: &SampleSummary| q.force),
                         quantile_curves(&|q: &SampleSummary| q.moment),
                     )
+                } else if actuated {
+                    let series = effort::effort_series(run, followers, t_lo, t_hi, MAX_POINTS);
+                    effort::curves(series, run)
                 } else {
                     (
                         per_follower(MAX_POINTS, &force),

@@ -19,6 +19,11 @@ pub const BAD: Color32 = color(palette::BAD_RGB);
 /// Something that cannot be decided or is only assumed.
 pub const ASSUMED: Color32 = color(palette::ASSUMED_RGB);
 
+/// The 3D view's net-buoyancy arrows (violet, unlike the first followers' colours).
+pub const BUOYANCY_ARROW: Color32 = Color32::from_rgb(0xb0, 0x50, 0xf0);
+/// The 3D view's ocean-current arrows (pink).
+pub const CURRENT_ARROW: Color32 = Color32::from_rgb(0xf0, 0x50, 0xa0);
+
 /// Colour of follower `i`: the same as in the exported figures ([`palette::follower_rgb`]).
 pub fn follower(i: usize) -> Color32 {
     color(palette::follower_rgb(i))

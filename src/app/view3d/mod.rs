@@ -32,6 +32,8 @@ pub struct View3d {
     pub follow: bool,
     /// Offset of the camera target from the followed point [m], changed by panning and zooming.
     follow_offset: [f32; 3],
+    /// Draw force arrows: each AUV's net buoyancy B − W and the ocean current (the "Forces" toggle).
+    pub forces: bool,
     /// Re-frame the scene as soon as it has content (start-up, view buttons).
     #[serde(skip, default = "yes")]
     needs_fit: bool,
@@ -53,6 +55,7 @@ impl Default for View3d {
             camera: Camera::default(),
             follow: true,
             follow_offset: [0.0; 3],
+            forces: false,
             needs_fit: true,
             marker_radius: None,
             geometry_pool: Default::default(),
@@ -318,6 +321,9 @@ impl View3d {
                         if follow.changed() {
                             self.follow_offset = [0.0; 3];
                         }
+                        ui.toggle_value(&mut self.forces, "Forces").on_hover_text(
+                            "Arrows: each AUV's net buoyancy B − W at its centre of buoyancy, and the ocean current",
+                        );
                     });
                 });
         });
