@@ -27,9 +27,17 @@ fn vehicle_tab(preset: &str, steps: usize) -> Harness<'static, ContainmentApp> {
     h
 }
 
+/// The text field named `name` (not the row label beside it, which may read the same).
+fn text_field<'a>(
+    h: &'a Harness<'static, ContainmentApp>,
+    name: &'a str,
+) -> egui_kittest::Node<'a> {
+    h.get_by_role_and_label(egui::Role::TextInput, name)
+}
+
 /// Type `text` into the field named `name` (what assistive technology and typing do).
 fn type_into(h: &mut Harness<'static, ContainmentApp>, name: &str, text: &str) {
-    h.get_by_label(name).set_text_value_accesskit(text);
+    text_field(h, name).set_text_value_accesskit(text);
     h.run_steps(2);
 }
 
@@ -109,7 +117,7 @@ fn a_negative_buoyancy_is_refused_with_the_field_named_and_what_was_typed_kept()
     assert_eq!(run_identity(h.state()), before);
     assert!(auv_params(h.state(), 0).buoyancy.is_none());
     assert_eq!(
-        h.get_by_label("buoyancy B [N]").value().as_deref(),
+        text_field(&h, "buoyancy B [N]").value().as_deref(),
         Some("-5")
     );
     // Shown in the banner and in the panel.
@@ -158,7 +166,7 @@ fn a_negative_lag_is_refused_with_the_field_named() {
         .map(|a| a.lag_secs);
     assert_eq!(lag, Some(0.1));
     assert_eq!(
-        h.get_by_label("lag_secs [s]").value().as_deref(),
+        text_field(&h, "lag_secs [s]").value().as_deref(),
         Some("-0.1")
     );
 }
@@ -285,5 +293,5 @@ fn non_auv_followers_say_what_model_they_are() {
     h.state_mut().load_preset("demo-2d").expect("preset");
     h.run_steps(2);
     h.get_by_label_contains("double integrator");
-    h.get_by_label("mass m [kg]");
+    text_field(&h, "mass m [kg]");
 }

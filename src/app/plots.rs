@@ -623,6 +623,16 @@ pub fn plots_ui(
             }
         };
 
+    if settings.tab == PlotTab::Effort && !summary && effort::any_actuator(run, followers) {
+        // Above the plots and before their size is taken, so the panel does not grow every frame.
+        let sat = effort::saturation_line(run, followers).unwrap_or_default();
+        ui.label(
+            egui::RichText::new(format!(
+                "solid: effort applied by the actuator · faded: commanded by the law   {sat}"
+            ))
+            .small(),
+        );
+    }
     // Each plot box: title (~16 px) + plot; leave room for spacing.
     let avail = ui.available_size();
     let cell = |cols: usize, rows: usize| {
@@ -742,15 +752,6 @@ pub fn plots_ui(
         PlotTab::Compare => {}
         PlotTab::Effort => {
             let actuated = !summary && effort::any_actuator(run, followers);
-            if actuated {
-                let sat = effort::saturation_line(run, followers).unwrap_or_default();
-                ui.label(
-                    egui::RichText::new(format!(
-                        "solid: effort applied by the actuator · faded: commanded by the law   {sat}"
-                    ))
-                    .small(),
-                );
-            }
             let size = if m > 3 { cell(2, 1) } else { cell(1, 1) };
             ui.horizontal(|ui| {
                 let (f, mo) = if summary {

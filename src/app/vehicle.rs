@@ -22,9 +22,9 @@ use egui::RichText;
 pub type Target = Option<usize>;
 
 /// Width of a number field [px].
-const FIELD_WIDTH: f32 = 64.0;
+const FIELD_WIDTH: f32 = 60.0;
 /// Width of a field in the 6×6 M_A grid [px].
-const MATRIX_FIELD_WIDTH: f32 = 46.0;
+const MATRIX_FIELD_WIDTH: f32 = 50.0;
 /// Followers whose saturation share is listed at most.
 const SATURATION_LISTED: usize = 20;
 /// The AUV's degrees of freedom as the rows of the M_A / damping table show them.
@@ -388,7 +388,7 @@ fn field(ui: &mut egui::Ui, value: &mut String, name: &str, width: f32) -> egui:
         .accessible_name(name)
 }
 
-/// A labelled row of number fields with a unit.
+/// A grid row: a label with its unit (hover: what it means) and number fields.
 fn row(
     ui: &mut egui::Ui,
     label: &str,
@@ -397,13 +397,12 @@ fn row(
     names: &[String],
     hover: &str,
 ) {
-    ui.label(label).on_hover_text(hover);
+    ui.label(format!("{label} [{unit}]")).on_hover_text(hover);
     ui.horizontal(|ui| {
         for (v, n) in values.iter_mut().zip(names) {
             field(ui, v, n, FIELD_WIDTH);
         }
     });
-    ui.label(RichText::new(unit).weak());
     ui.end_row();
 }
 
@@ -415,7 +414,7 @@ fn auv_ui(ui: &mut egui::Ui, d: &mut AuvDraft) {
         .ok()
         .zip(d.gravity.trim().parse::<f64>().ok());
     egui::Grid::new("auv_params")
-        .num_columns(3)
+        .num_columns(2)
         .spacing([6.0, 4.0])
         .show(ui, |ui| {
             row(
@@ -426,22 +425,20 @@ fn auv_ui(ui: &mut egui::Ui, d: &mut AuvDraft) {
                 &["mass m [kg]".into()],
                 "rigid-body mass; overriding it does not recompute M_A or D",
             );
-            ui.label("weight W = m g");
+            ui.label("weight W = m g [N]");
             ui.label(weight.map_or_else(|| "–".into(), |(m, g)| format!("{:.2}", m * g)));
-            ui.label(RichText::new("N").weak());
             ui.end_row();
             row(
                 ui,
                 "buoyancy B",
-                "N (empty: B = W)",
+                "N",
                 std::slice::from_mut(&mut d.buoyancy),
                 &["buoyancy B [N]".into()],
-                "B = ρ g ∇; B > W floats up (Fossen eq. 4.6)",
+                "B = ρ g ∇; B > W floats up (Fossen eq. 4.6); empty: B = W, neutrally buoyant",
             );
             if let (Some((m, g)), Ok(b)) = (weight, d.buoyancy.trim().parse::<f64>()) {
-                ui.label("B − W");
-                ui.label(format!("{:+.2}", b - m * g));
-                ui.label(RichText::new("N (> 0: floats up)").weak());
+                ui.label("B − W [N]");
+                ui.label(format!("{:+.2} (> 0: floats up)", b - m * g));
                 ui.end_row();
             }
             row(
@@ -456,7 +453,7 @@ fn auv_ui(ui: &mut egui::Ui, d: &mut AuvDraft) {
             row(
                 ui,
                 "r_g (x, y, z)",
-                "m, body frame",
+                "m, body",
                 &mut d.r_g,
                 &names("r_g"),
                 "centre of gravity from the body origin (the CB): x forward, y starboard, z down",
@@ -464,7 +461,7 @@ fn auv_ui(ui: &mut egui::Ui, d: &mut AuvDraft) {
             row(
                 ui,
                 "r_b (x, y, z)",
-                "m, body frame",
+                "m, body",
                 &mut d.r_b,
                 &names("r_b"),
                 "centre of buoyancy from the body origin",
@@ -571,7 +568,7 @@ fn current_ui(ui: &mut egui::Ui, d: &mut Draft, all: bool) {
     ui.checkbox(&mut d.current_on, format!("Ocean current on {scope}"));
     if d.current_on {
         egui::Grid::new("current")
-            .num_columns(3)
+            .num_columns(2)
             .spacing([6.0, 4.0])
             .show(ui, |ui| {
                 let names = ["north", "east", "down"]
@@ -580,7 +577,7 @@ fn current_ui(ui: &mut egui::Ui, d: &mut Draft, all: bool) {
                 row(
                     ui,
                     "V_c (N, E, D)",
-                    "m/s, earth frame",
+                    "m/s, earth",
                     &mut d.current,
                     &names,
                     "water velocity in the earth frame; enters through ν_r = ν − ν_c",

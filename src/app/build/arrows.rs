@@ -88,7 +88,7 @@ pub fn legend(run: &Run, t_secs: f64) -> Option<String> {
     let mut parts = Vec::new();
     if !nets.is_empty() {
         parts.push(format!(
-            "violet: net buoyancy B − W = {} N at the centre of buoyancy ({:.0} cm per N; up is −z, z is depth)",
+            "violet: net buoyancy B − W = {} N at the centre of buoyancy ({:.0} cm per N, along −z: towards the surface, z is depth)",
             range(&nets, 1),
             100.0 * BUOYANCY_M_PER_N
         ));
