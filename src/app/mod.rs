@@ -3,7 +3,7 @@
 //! [`ContainmentApp`] owns one [`Run`] (plus Compare mode's variants, [`compare`]) and drives it
 //! at a fixed dt ([`stepper`]); each frame it builds a plain [`scene::Scene3d`] ([`build`]) for
 //! the 3D view, and draws (in `panels`) the run controls, the live gain panel ([`gains`]), the
-//! graph editor ([`topology`]), the plots ([`plots`]) and the history scrubber. Colours come from
+//! graph editor ([`topology`]), the vehicle panel ([`vehicle`]), the plots ([`plots`]) and the history scrubber. Colours come from
 //! [`theme`]. Files go through [`files`]. The UI is a
 //! function of `&mut self` and an `egui::Ui` ([`ContainmentApp::ui_root`]), so headless tests
 //! drive exactly what a window shows.
@@ -19,6 +19,7 @@ pub mod stepper;
 pub mod sweep;
 pub mod theme;
 pub mod topology;
+pub mod vehicle;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
@@ -87,6 +88,8 @@ pub enum SideTab {
     Compare,
     /// A grid sweep over one or two fields, as a heatmap.
     Sweep,
+    /// The followers' plants (AUV parameters, current, actuator), edited by re-simulating.
+    Vehicle,
 }
 
 impl Default for UiSettings {
@@ -212,6 +215,8 @@ pub struct ContainmentApp {
     stopped: Option<SimError>,
     /// The Sweep tab: its form, the current sweep and its rows.
     sweep: sweep::SweepPanel,
+    /// The Vehicle tab's target and draft.
+    vehicle: vehicle::VehiclePanel,
 }
 
 impl ContainmentApp {
@@ -320,6 +325,7 @@ impl ContainmentApp {
             compare: compare::CompareMode::default(),
             stopped: None,
             sweep: sweep::SweepPanel::default(),
+            vehicle: vehicle::VehiclePanel::default(),
         }
     }
 
@@ -479,6 +485,7 @@ impl ContainmentApp {
                 self.source = source.to_owned();
                 self.gain_target = None;
                 self.gain_error = None;
+                self.vehicle = vehicle::VehiclePanel::default();
                 self.plot_followers = (0..nf.min(DEFAULT_PLOTTED)).collect();
                 self.error = None;
                 if self.notice.is_none() {
