@@ -15,6 +15,7 @@ pub mod gains;
 mod panels;
 pub mod plots;
 pub mod scene;
+mod status;
 pub mod stepper;
 pub mod sweep;
 pub mod theme;
@@ -35,6 +36,7 @@ use crate::sim::{Run, Scenario, SimError, presets};
 use files::{FileEvent, Files};
 use plots::PlotSettings;
 use serde::{Deserialize, Serialize};
+pub use status::{AppStatus, SweepStatus, VariantStatus};
 use stepper::{Speed, Stepper};
 use topology::TopologyEditor;
 use view3d::View3d;
@@ -104,71 +106,6 @@ impl Default for UiSettings {
             swarm: SwarmSpec::default(),
         }
     }
-}
-
-/// What the app shows the outside world (the web page's end-to-end test, headless tests).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct AppStatus {
-    /// Simulated time of the running simulation [s].
-    pub sim_time_secs: f64,
-    /// Whether the simulation is advancing.
-    pub playing: bool,
-    /// Achieved simulated seconds per real second (smoothed over about 1 s).
-    pub real_time_factor: f64,
-    /// Frames per second (smoothed).
-    pub fps: f64,
-    /// Number of followers F.
-    pub followers: usize,
-    /// Number of leaders L.
-    pub leaders: usize,
-    /// Name of the running scenario.
-    pub scenario: String,
-    /// Steps taken since t = 0.
-    pub step_index: u64,
-    /// Speed setting, e.g. "1×" or "max".
-    pub speed: String,
-    /// The simulation cannot keep up with the asked speed.
-    pub behind: bool,
-    /// The time being looked at when scrubbing the history.
-    pub scrubbed_time_secs: Option<f64>,
-    /// The last error shown (bad file, diverged run, refused edit), if any.
-    pub last_error: Option<String>,
-    /// FNV-1a (64-bit) over the bit patterns of the state `[Q_F, Q̇_F, ν]`, as 16 hex digits.
-    pub digest: String,
-    /// Compare mode's variants (empty when it is off).
-    pub variants: Vec<VariantStatus>,
-    /// The Sweep tab's sweep, once one was started.
-    pub sweep: Option<SweepStatus>,
-}
-
-/// The Sweep tab's sweep in [`AppStatus`].
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SweepStatus {
-    /// Runs finished.
-    pub done: usize,
-    /// Runs in all.
-    pub total: usize,
-    /// Still running.
-    pub running: bool,
-    /// Worker threads (0: time-sliced inside frames).
-    pub threads: usize,
-    /// Wall time so far [s].
-    pub wall_secs: f64,
-}
-
-/// One Compare-mode variant in [`AppStatus`].
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct VariantStatus {
-    /// Its name.
-    pub name: String,
-    /// Its simulated time [s].
-    pub sim_time_secs: f64,
-    /// Its steps since t = 0.
-    pub step_index: u64,
-    /// Why it stopped, if it did.
-    pub error: Option<String>,
-    /// Its state digest (as [`AppStatus::digest`]).
-    pub digest: String,
 }
 
 /// FNV-1a over the little-endian bit patterns of `values`.
@@ -379,56 +316,6 @@ impl ContainmentApp {
     /// The persisted UI settings, mutably.
     pub fn settings_mut(&mut self) -> &mut UiSettings {
         &mut self.settings
-    }
-
-    /// A snapshot of the app's state for tests and the web page.
-    pub fn status(&self) -> AppStatus {
-        let sim = self.run.sim();
-        AppStatus {
-            sim_time_secs: sim.time_secs(),
-            playing: self.playing,
-            real_time_factor: self.stepper.real_time_factor(),
-            fps: self.fps,
-            followers: sim.num_followers(),
-            leaders: sim.num_leaders(),
-            scenario: sim.scenario().name.clone(),
-            step_index: sim.step_index(),
-            speed: self.settings.speed.label(),
-            behind: self.stepper.behind(),
-            scrubbed_time_secs: self.scrub,
-            last_error: self
-                .error
-                .clone()
-                .or_else(|| self.gain_error.clone())
-                .or_else(|| match self.topo.status() {
-                    topology::EditStatus::Refused(r) => Some(r.to_string()),
-                    topology::EditStatus::Rejected(t) => Some(t.clone()),
-                    _ => None,
-                }),
-            digest: format!("{:016x}", state_digest(sim.state())),
-            variants: self
-                .compare
-                .entries()
-                .iter()
-                .map(|e| {
-                    let vs = e.variant.run.sim();
-                    VariantStatus {
-                        name: e.variant.name.clone(),
-                        sim_time_secs: vs.time_secs(),
-                        step_index: vs.step_index(),
-                        error: e.variant.error.as_ref().map(ToString::to_string),
-                        digest: format!("{:016x}", state_digest(vs.state())),
-                    }
-                })
-                .collect(),
-            sweep: self.sweep.sweep.as_ref().map(|s| SweepStatus {
-                done: s.progress().0,
-                total: s.progress().1,
-                running: s.running(),
-                threads: s.threads(),
-                wall_secs: s.wall_secs,
-            }),
-        }
     }
 
     /// Compare mode's state.
