@@ -75,6 +75,39 @@ impl std::io::Write for Fnv1a {
     }
 }
 
+/// A writer that forwards to `inner` and hashes what it accepted, so a file and its digest come
+/// from one formatting pass (`containment run` writes `trajectory.csv` and its summary's
+/// `trajectory_csv_fnv1a` this way).
+#[derive(Debug)]
+pub struct Hashing<W> {
+    /// Where the bytes go.
+    pub inner: W,
+    /// The hash of the bytes written so far.
+    pub hash: Fnv1a,
+}
+
+impl<W> Hashing<W> {
+    /// Hash what goes to `inner`.
+    pub fn new(inner: W) -> Self {
+        Self {
+            inner,
+            hash: Fnv1a::default(),
+        }
+    }
+}
+
+impl<W: std::io::Write> std::io::Write for Hashing<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hash.update(buf.get(..n).unwrap_or(buf));
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
 /// FNV-1a 64 of `bytes`.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h = Fnv1a::default();

@@ -43,6 +43,14 @@ fn has_actuators(run: &Run) -> bool {
     run.sim().actuators().iter().any(Option::is_some)
 }
 
+/// [`write_csv`], returning the FNV-1a 64 of the bytes written (what [`digest::csv_fnv1a`]
+/// computes by formatting the CSV again).
+pub fn write_csv_hashed<W: std::io::Write>(run: &Run, out: W) -> Result<u64, csv::Error> {
+    let mut h = digest::Hashing::new(out);
+    write_csv(run, &mut h)?;
+    Ok(h.hash.hash())
+}
+
 /// Write the recorded history as CSV (one row per sample). Floats are written with Rust's
 /// shortest round-trip formatting, so the bytes are a deterministic function of the run.
 pub fn write_csv<W: std::io::Write>(run: &Run, out: W) -> Result<(), csv::Error> {
@@ -50,50 +58,81 @@ pub fn write_csv<W: std::io::Write>(run: &Run, out: W) -> Result<(), csv::Error>
     let (m, nf) = (sim.dim(), sim.num_followers());
     let mut w = csv::Writer::from_writer(out);
     w.write_record(csv_header(run))?;
-    let mut row: Vec<String> = Vec::new();
+    let actuators = has_actuators(run);
+    // One text buffer per column, reused row after row: no allocation per cell.
+    let mut row = Cells::default();
     for s in run.recorder().samples() {
         row.clear();
-        row.push(s.t_secs.to_string());
-        row.extend(s.leader_q.iter().map(f64::to_string));
+        row.push(s.t_secs);
+        s.leader_q.iter().for_each(|&v| row.push(v));
         for i in 0..nf {
             let r = i * m..(i + 1) * m;
-            row.extend(s.follower_q(i, m).iter().map(f64::to_string));
-            row.extend(s.follower_qd(i, m, nf).iter().map(f64::to_string));
-            row.extend(
-                s.e1.get(r.clone())
-                    .unwrap_or(&[])
-                    .iter()
-                    .map(f64::to_string),
-            );
-            row.extend(
-                s.equilibrium_q
-                    .get(r)
-                    .unwrap_or(&[])
-                    .iter()
-                    .map(f64::to_string),
-            );
+            s.follower_q(i, m).iter().for_each(|&v| row.push(v));
+            s.follower_qd(i, m, nf).iter().for_each(|&v| row.push(v));
+            let e1 = s.e1.get(r.clone()).unwrap_or(&[]);
+            e1.iter().for_each(|&v| row.push(v));
+            let eq = s.equilibrium_q.get(r).unwrap_or(&[]);
+            eq.iter().for_each(|&v| row.push(v));
             for v in [
                 &s.hull_distance_position,
                 &s.hull_distance_configuration,
                 &s.force_norm,
                 &s.moment_norm,
             ] {
-                row.push(v.get(i).copied().unwrap_or(f64::NAN).to_string());
+                row.push(v.get(i).copied().unwrap_or(f64::NAN));
             }
         }
-        row.push(s.e1_norm.to_string());
-        if has_actuators(run) {
+        row.push(s.e1_norm);
+        if actuators {
             for i in 0..nf {
                 let a = s.actuation.get(i).copied().unwrap_or_default();
-                row.push(a.applied_force_norm.to_string());
-                row.push(a.applied_moment_norm.to_string());
-                row.push(u8::from(a.saturated).to_string());
+                row.push(a.applied_force_norm);
+                row.push(a.applied_moment_norm);
+                row.push_text(if a.saturated { "1" } else { "0" });
             }
         }
-        w.write_record(&row)?;
+        w.write_record(row.filled())?;
     }
     w.flush()?;
     Ok(())
+}
+
+/// A CSV row's cells as reusable text buffers: each is cleared and refilled with `Display`'s
+/// shortest round-trip text of the value (`f64::to_string`'s bytes, without its allocation).
+#[derive(Default)]
+struct Cells {
+    cells: Vec<String>,
+    used: usize,
+}
+
+impl Cells {
+    fn clear(&mut self) {
+        self.used = 0;
+    }
+
+    fn next(&mut self) -> &mut String {
+        if self.used == self.cells.len() {
+            self.cells.push(String::with_capacity(24));
+        }
+        let c = &mut self.cells[self.used];
+        c.clear();
+        self.used += 1;
+        c
+    }
+
+    fn push(&mut self, v: f64) {
+        use std::fmt::Write as _;
+        // Writing into a String cannot fail.
+        let _ = write!(self.next(), "{v}");
+    }
+
+    fn push_text(&mut self, t: &str) {
+        self.next().push_str(t);
+    }
+
+    fn filled(&self) -> &[String] {
+        &self.cells[..self.used]
+    }
 }
 
 /// The CSV as a string (for the app's download).
@@ -171,6 +210,18 @@ pub struct RunSummary {
 
 /// Build the summary of a run. `wall_secs` is measured by the caller (the core has no clock).
 pub fn summary(run: &Run, wall_secs: f64, error: Option<String>) -> RunSummary {
+    // Unreachable with the in-memory sink; an empty digest cannot match any real one.
+    let csv = digest::csv_fnv1a(run).ok().map(|(h, _)| h);
+    summary_with_csv(run, wall_secs, error, csv)
+}
+
+/// [`summary`] given the FNV-1a 64 of the run's `trajectory.csv` (from [`write_csv_hashed`]).
+pub fn summary_with_csv(
+    run: &Run,
+    wall_secs: f64,
+    error: Option<String>,
+    csv_fnv1a: Option<u64>,
+) -> RunSummary {
     let sim = run.sim();
     let nf = sim.num_followers();
     let latest = run.latest();
@@ -230,10 +281,6 @@ pub fn summary(run: &Run, wall_secs: f64, error: Option<String>) -> RunSummary {
         error,
         followers,
         state_digest: digest::hex(digest::state_digest(sim.state())),
-        trajectory_csv_fnv1a: match digest::csv_fnv1a(run) {
-            Ok((h, _)) => digest::hex(h),
-            // Unreachable with the in-memory sink; an empty digest cannot match any real one.
-            Err(_) => String::new(),
-        },
+        trajectory_csv_fnv1a: csv_fnv1a.map(digest::hex).unwrap_or_default(),
     }
 }

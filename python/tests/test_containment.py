@@ -129,3 +129,20 @@ seed = { range = [1, 4] }
         containment.sweep(spec, backend="ray")
     with pytest.raises(ValueError, match="alpha9"):
         containment.sweep(spec.replace("alpha1", "alpha9"), backend="dask")
+
+
+def test_an_independent_numpy_implementation_reaches_the_cores_state():
+    # python/reference/demo2d_numpy.py writes demo-2d from the paper's equations alone (numpy,
+    # vectorised over followers, RK4): its state at t = 3 s agrees with the core's to round-off.
+    import importlib.util
+
+    path = os.path.join(os.path.dirname(__file__), "..", "reference", "demo2d_numpy.py")
+    spec = importlib.util.spec_from_file_location("demo2d_numpy", path)
+    ref = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ref)
+    q, qd, _, e1 = ref.simulate(t_end=3.0)
+    r = containment.run(containment.Scenario.from_preset("demo-2d"), t_end=3.0)
+    assert r["t"][-1] == pytest.approx(3.0)
+    assert np.abs(q - r["q"][-1]).max() < 1e-9
+    assert np.abs(qd - r["qd"][-1]).max() < 1e-9
+    assert e1 == pytest.approx(r["e1_norm"][-1], rel=1e-9)

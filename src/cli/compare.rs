@@ -110,8 +110,13 @@ fn write_files(
         let dir = out.join(dir_name(&v.name));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         let f = std::fs::File::create(dir.join("trajectory.csv"))?;
-        export::write_csv(&v.run, std::io::BufWriter::new(f))?;
-        let summary = export::summary(&v.run, wall, v.error.as_ref().map(ToString::to_string));
+        let csv_hash = export::write_csv_hashed(&v.run, std::io::BufWriter::new(f))?;
+        let summary = export::summary_with_csv(
+            &v.run,
+            wall,
+            v.error.as_ref().map(ToString::to_string),
+            Some(csv_hash),
+        );
         std::fs::write(
             dir.join("summary.json"),
             serde_json::to_string_pretty(&summary)?,

@@ -481,9 +481,9 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
         let csv_path = out.join("trajectory.csv");
         let f = std::fs::File::create(&csv_path)
             .with_context(|| format!("creating {}", csv_path.display()))?;
-        export::write_csv(&run, std::io::BufWriter::new(f))
+        let csv_hash = export::write_csv_hashed(&run, std::io::BufWriter::new(f))
             .with_context(|| format!("writing {}", csv_path.display()))?;
-        let summary = export::summary(&run, wall, error.clone());
+        let summary = export::summary_with_csv(&run, wall, error.clone(), Some(csv_hash));
         let json_path = out.join("summary.json");
         std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
             .with_context(|| format!("writing {}", json_path.display()))?;
