@@ -551,7 +551,7 @@ impl ContainmentApp {
         }
         self.advance(real_dt);
         self.refresh_check();
-        self.sweep.poll();
+        self.sweep.poll(real_dt);
     }
 
     /// Advance the simulation for one frame of `real_dt` seconds.

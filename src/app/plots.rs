@@ -392,6 +392,15 @@ pub(super) fn value_grid(input: GridInput) -> Vec<GridMark> {
 /// printed as "0" and 1.5 as "2").
 pub(super) fn time_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
     let step = mark.step_size.abs();
+    if step > 0.0 && step < 1e-3 {
+        // Tiny ranges (hull distances of 1e-10 once contained): "0.000000000" for every mark
+        // says nothing, a mantissa and exponent do.
+        return if mark.value.abs() < 0.5 * step {
+            "0".to_owned()
+        } else {
+            format!("{:.1e}", mark.value)
+        };
+    }
     let decimals = if step >= 1.0 || step == 0.0 {
         0
     } else {
@@ -865,6 +874,19 @@ mod tests {
         assert_eq!(labelled, [0.0, 500.0]);
         let r = 0.0..=630.0;
         assert_eq!(time_label(marks[5], &r), "500");
+        // 0…1.2e-10 (hull distances once contained): distinct labels, not "0.000000000" twice.
+        let per_px = 1.2e-10 / 90.0;
+        let marks = value_grid(GridInput {
+            bounds: (0.0, 1.2e-10),
+            base_step_size: 8.0 * per_px,
+        });
+        let r = 0.0..=1.2e-10;
+        let texts: Vec<String> = marks
+            .iter()
+            .filter(|m| m.step_size / per_px >= VALUE_LABEL_PX)
+            .map(|m| time_label(*m, &r))
+            .collect();
+        assert_eq!(texts, ["0", "5.0e-11", "1.0e-10"]);
     }
 
     #[test]

@@ -105,15 +105,10 @@ pub fn legend(run: &Run, t_secs: f64) -> Option<String> {
 
 /// `R_zyx(φ, θ, ψ) · v`: a body-frame vector in the earth frame (Fossen's eq. 2.18).
 fn rotate_zyx(rpy: &[f64], v: [f64; 3]) -> [f64; 3] {
-    let (sf, cf) = libm::sincos(rpy[0]);
-    let (st, ct) = libm::sincos(rpy[1]);
-    let (sp, cp) = libm::sincos(rpy[2]);
-    let r = [
-        [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
-        [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
-        [-st, ct * sf, ct * cf],
-    ];
-    [0, 1, 2].map(|k| r[k][0] * v[0] + r[k][1] * v[1] + r[k][2] * v[2])
+    // nalgebra's Euler angles are Fossen's zyx convention: R = Rz(ψ) Ry(θ) Rx(φ).
+    let r = nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+    let w = r * nalgebra::Vector3::new(v[0], v[1], v[2]);
+    [w.x, w.y, w.z]
 }
 
 /// A shaft from `from` to `tip` and a V-shaped head at the tip, as two polylines.

@@ -4,7 +4,7 @@
 //!
 //! - natively on worker threads (all cores but one, which draws), each pulling the next run of the
 //!   coarse-to-fine order and stepping it in slices so that a cancel is felt within a slice;
-//! - in the browser time-sliced inside frames ([`SLICE_SECS`] of each frame), since a Web Worker
+//! - in the browser time-sliced inside frames (a quarter of each frame's time, 10 to 100 ms), since a Web Worker
 //!   would need a second wasm instance, its own loader and message passing for what is, per run,
 //!   a fraction of a second.
 //!
@@ -20,8 +20,14 @@ use std::sync::Arc;
 
 /// Cells a sweep in the app may have (larger sweeps belong to `containment sweep`).
 pub const MAX_CELLS: usize = 2500;
-/// Real seconds of each frame a time-sliced sweep may use.
+/// Real seconds of each frame a time-sliced sweep may use, at least: a quarter of the last frame's
+/// time, between this and [`MAX_SLICE_SECS`] (a slow, software-rendered frame gives the sweep more
+/// time than a 60 fps one, while the share of each frame stays the same).
 pub const SLICE_SECS: f64 = 0.010;
+/// Real seconds of each frame a time-sliced sweep may use, at most.
+pub const MAX_SLICE_SECS: f64 = 0.1;
+/// The share of the last frame's time a time-sliced sweep may add.
+const SLICE_SHARE: f64 = 0.25;
 /// Steps a job takes between clock (or cancel) checks.
 const SLICE_STEPS: u64 = 200;
 
@@ -454,10 +460,15 @@ impl SweepPanel {
         }
     }
 
-    /// The per-frame work: collect (or step, time-sliced) finished runs. Returns whether a
-    /// sweep is running (the app keeps repainting).
-    pub fn poll(&mut self) -> bool {
-        self.sweep.as_mut().is_some_and(|s| s.poll(SLICE_SECS))
+    /// The per-frame work after a frame of `real_dt` seconds: collect (or step, time-sliced)
+    /// finished runs. Returns whether a sweep is running (the app keeps repainting).
+    pub fn poll(&mut self, real_dt: f64) -> bool {
+        let budget = if real_dt.is_finite() {
+            (SLICE_SHARE * real_dt).clamp(SLICE_SECS, MAX_SLICE_SECS)
+        } else {
+            SLICE_SECS
+        };
+        self.sweep.as_mut().is_some_and(|s| s.poll(budget))
     }
 
     /// Whether a sweep is running.
