@@ -145,6 +145,7 @@ pub struct ContainmentApp {
     /// Swarm-wide plot quantiles, memoised per recorded sample.
     plot_cache: plots::PlotCache,
     /// Native: where to write the status JSON once a second (`CONTAINMENT_STATUS_FILE`).
+    #[cfg(not(target_arch = "wasm32"))]
     status_file: Option<(std::path::PathBuf, f64)>,
     /// Compare mode (off while it has no variant).
     compare: compare::CompareMode,
@@ -258,6 +259,7 @@ impl ContainmentApp {
             swarm_form: false,
             swarm_error: None,
             plot_cache: plots::PlotCache::default(),
+            #[cfg(not(target_arch = "wasm32"))]
             status_file: None,
             compare: compare::CompareMode::default(),
             stopped: None,
