@@ -74,7 +74,10 @@ impl ContainmentApp {
             )
             .small(),
         );
-        let fields = numeric_fields(self.run.sim().scenario());
+        // Listed only while a picker is open: the scenario goes through TOML to find its numbers,
+        // megabytes for a large swarm, not to be done every frame.
+        let run = &self.run;
+        let fields = || numeric_fields(run.sim().scenario());
         let running = self.sweep.running();
         let form = self
             .sweep
@@ -229,7 +232,7 @@ fn axis_row(
     ui: &mut egui::Ui,
     name: &str,
     a: &mut AxisForm,
-    fields: &[(String, f64)],
+    fields: &dyn Fn() -> Vec<(String, f64)>,
     optional: bool,
 ) {
     ui.label(name);
@@ -252,12 +255,12 @@ fn axis_row(
                     if optional && ui.selectable_label(a.path.is_empty(), "(none)").clicked() {
                         a.path.clear();
                     }
-                    for (p, v) in fields {
+                    for (p, v) in fields() {
                         if ui
-                            .selectable_label(*p == a.path, format!("{p} = {}", short(*v)))
+                            .selectable_label(p == a.path, format!("{p} = {}", short(v)))
                             .clicked()
                         {
-                            pick(a, p, *v);
+                            pick(a, &p, v);
                         }
                     }
                 });
