@@ -29,6 +29,23 @@ struct Golden {
 // CONTAINMENT_REMINT is set); paste it over this one and say in the commit message why the numbers moved.
 // The web E2E (scripts/e2e-web.sh) does not read this table: it compares wasm against native at test time.
 const GOLDEN: &[Golden] = &[
+    // New with the network issue: delayed ring links and the one-way ring.
+    Golden {
+        name: "paper-delay",
+        secs: None,
+        steps: 60000,
+        state_digest: "d3c292329248fa41",
+        csv_fnv1a: "38464ea4597c0595",
+        csv_bytes: 18049835,
+    },
+    Golden {
+        name: "paper-directed",
+        secs: None,
+        steps: 60000,
+        state_digest: "15041c83f213cdd6",
+        csv_fnv1a: "52a18b9a4969d137",
+        csv_bytes: 17535522,
+    },
     // Run alone, the comparison preset is the paper scenario itself (its variants are for `compare`).
     Golden {
         name: "paper-vs-baselines",

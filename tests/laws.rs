@@ -61,6 +61,7 @@ fn eval(t: &Topology, laws: &[Law], s: &State) -> ControllerSignals {
         z_offsets: &offsets,
         leader_q: &s.lq,
         leader_qd: &s.lqd,
+        received: None,
     };
     controller::evaluate(t, laws, &x, &mut out);
     out

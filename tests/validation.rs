@@ -51,9 +51,8 @@ fn bad_weights_are_errors() {
 fn duplicate_edges() {
     let mut s = demo();
     s.edges.push(EdgeSpec {
-        from: "F2".into(),
-        to: "F1".into(),
         weight: 3.0,
+        ..EdgeSpec::new("F2", "F1")
     });
     expect_error(&s, "edges[6]", "different weight");
     let mut s = demo();

@@ -352,8 +352,8 @@ impl ContainmentApp {
                     }
                 }
                 SideTab::Topology => {
-                    let ev = self.check.as_ref().map(|c| c.lb_eigenvalues.as_slice());
-                    if topology::topology_ui(ui, &mut self.run, &mut self.topo, ev, dark) {
+                    let check = self.check.as_ref();
+                    if topology::topology_ui(ui, &mut self.run, &mut self.topo, check, dark) {
                         self.check_dirty = true;
                     }
                 }

@@ -363,8 +363,29 @@ fn check_text(r: &check::CheckReport) -> String {
     if !r.valid {
         return out;
     }
-    let ev: Vec<String> = r.lb_eigenvalues.iter().map(|v| format!("{v:.4}")).collect();
-    let _ = writeln!(out, "eigenvalues of L_B: [{}]", ev.join(", "));
+    if r.directed {
+        let ev: Vec<String> = r
+            .lb_eigenvalues_complex
+            .iter()
+            .map(|[re, im]| match *im {
+                0.0 => format!("{re:.4}"),
+                im if im < 0.0 => format!("{re:.4}-{:.4}i", -im),
+                im => format!("{re:.4}+{im:.4}i"),
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "eigenvalues of L_B (directed graph): [{}]",
+            ev.join(", ")
+        );
+        if let Some(min) = r.lb_min_real_part {
+            let _ = writeln!(out, "smallest real part: {min:.4}");
+        }
+    } else {
+        let ev: Vec<String> = r.lb_eigenvalues.iter().map(|v| format!("{v:.4}")).collect();
+        let _ = writeln!(out, "eigenvalues of L_B: [{}]", ev.join(", "));
+    }
+    let _ = writeln!(out, "Theorem 1: {}", r.theorem_scope);
     let _ = writeln!(
         out,
         "Lemma 1 weights W = -L_B^-1 L_L (rows: followers, columns: leaders):"

@@ -42,8 +42,18 @@ pub struct CheckReport {
     pub errors: Vec<Issue>,
     /// Validation warnings.
     pub warnings: Vec<Issue>,
-    /// Eigenvalues of L_B, ascending (all positive ⇔ L_B positive definite); empty when invalid or too large.
+    /// Eigenvalues of L_B, ascending (all positive ⇔ L_B positive definite); for a directed graph
+    /// their real parts (see `lb_eigenvalues_complex`); empty when invalid or too large.
     pub lb_eigenvalues: Vec<f64>,
+    /// Whether the follower graph has one-way edges (L_B not symmetric). Theorem 1 is proved for
+    /// undirected follower graphs only, so for a directed one its guarantee is not claimed.
+    pub directed: bool,
+    /// Eigenvalues of L_B as `[re, im]`, sorted by real part (complex in general for a directed graph).
+    pub lb_eigenvalues_complex: Vec<[f64; 2]>,
+    /// The smallest real part of L_B's eigenvalues (> 0 under Assumption 5).
+    pub lb_min_real_part: Option<f64>,
+    /// What Theorem 1 says about this graph, in one sentence.
+    pub theorem_scope: String,
     /// Lemma 1 weights W (F rows of L).
     pub equilibrium_weights: Vec<Vec<f64>>,
     /// Per follower: its law, what it guarantees, and the conditions (17)/(18) for the paper's law.
@@ -62,6 +72,10 @@ pub fn check(s: &Scenario) -> CheckReport {
         errors: Vec::new(),
         warnings: Vec::new(),
         lb_eigenvalues: Vec::new(),
+        directed: false,
+        lb_eigenvalues_complex: Vec::new(),
+        lb_min_real_part: None,
+        theorem_scope: String::new(),
         equilibrium_weights: Vec::new(),
         gain_conditions: Vec::new(),
         assumptions: Vec::new(),
@@ -76,7 +90,19 @@ pub fn check(s: &Scenario) -> CheckReport {
         }
     };
     report.warnings = c.warnings.clone();
-    report.lb_eigenvalues = c.topology.lb_eigenvalues(EIGEN_LIMIT).unwrap_or_default();
+    let complex = c
+        .topology
+        .lb_eigenvalues_complex(EIGEN_LIMIT)
+        .unwrap_or_default();
+    report.lb_eigenvalues = complex.iter().map(|&(re, _)| re).collect();
+    report.lb_min_real_part = report.lb_eigenvalues.iter().copied().reduce(f64::min);
+    report.lb_eigenvalues_complex = complex.iter().map(|&(re, im)| [re, im]).collect();
+    report.directed = c.topology.is_directed();
+    report.theorem_scope = if report.directed {
+        "the follower graph is directed: Theorem 1 is proved for undirected follower graphs only, so its guarantee is not claimed here; Lemma 1's equilibria still lie in the leaders' hull because every follower is reachable from a leader".into()
+    } else {
+        "the follower graph is undirected: Theorem 1 applies under its assumptions and gain conditions".into()
+    };
     let w = &c.equilibrium_weights;
     report.equilibrium_weights = (0..w.nrows())
         .map(|i| w.row(i).iter().copied().collect())

@@ -10,6 +10,7 @@
 
 use super::graph::Topology;
 use super::laws::{Errors, Inbox, Law, agent};
+use super::network::Received;
 use std::ops::Range;
 
 /// Every per-follower signal of one controller evaluation (follower-major).
@@ -73,6 +74,9 @@ pub struct NetworkState<'a> {
     pub leader_q: &'a [f64],
     /// Leaders' q̇ (L·m).
     pub leader_qd: &'a [f64],
+    /// What each arc delivered when channels delay, drop or sample (`None`: instant, read the
+    /// senders' q, q̇ above).
+    pub received: Option<&'a Received>,
 }
 
 /// Follower `range`'s part of round 1, each slice holding exactly those followers.
@@ -97,6 +101,8 @@ pub struct Round1<'a> {
     pub messages: &'a [f64],
     /// Numbers per follower in `messages`.
     pub stride: usize,
+    /// Messages as each follower arc delivered them (`None`: instant).
+    pub received: Option<&'a [f64]>,
 }
 
 /// Follower `range`'s part of round 2, each slice holding exactly those followers.
@@ -134,6 +140,7 @@ pub fn evaluate(
         e1_dot: &out.e1_dot,
         messages: &out.messages,
         stride,
+        received: None,
     };
     inputs(
         topology,
@@ -200,21 +207,52 @@ fn put<const M: usize>(v: &mut [f64], i: usize, a: &[f64; M]) {
     }
 }
 
-/// e1_i and ė1_i (eqs. 3–4) from follower i's and its neighbours' states.
+/// e1_i and ė1_i (eqs. 3–4) from follower i's and its neighbours' states (as its channels
+/// deliver them).
 #[inline(always)]
 pub fn errors<const M: usize>(topology: &Topology, x: &NetworkState<'_>, i: usize) -> Errors<M> {
+    match x.received {
+        None => errors_from::<M>(
+            topology,
+            x,
+            i,
+            |_, j| (agent::<M>(x.q, j), agent::<M>(x.qd, j)),
+            |_, l| (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l)),
+        ),
+        Some(r) => {
+            let (f0, l0) = (topology.follower_arc_start(i), topology.leader_arc_start(i));
+            errors_from::<M>(
+                topology,
+                x,
+                i,
+                |k, _| (agent::<M>(&r.fq, f0 + k), agent::<M>(&r.fqd, f0 + k)),
+                |k, _| (agent::<M>(&r.lq, l0 + k), agent::<M>(&r.lqd, l0 + k)),
+            )
+        }
+    }
+}
+
+/// The sums of eqs. (3)–(4), the neighbours' values given by arc number and sender.
+#[inline(always)]
+fn errors_from<const M: usize>(
+    topology: &Topology,
+    x: &NetworkState<'_>,
+    i: usize,
+    follower: impl Fn(usize, usize) -> ([f64; M], [f64; M]),
+    leader: impl Fn(usize, usize) -> ([f64; M], [f64; M]),
+) -> Errors<M> {
     let (qi, qdi) = (agent::<M>(x.q, i), agent::<M>(x.qd, i));
     let mut e1 = [0.0; M];
     let mut e1d = [0.0; M];
-    for &(j, w) in topology.follower_neighbors(i) {
-        let (qj, qdj) = (agent::<M>(x.q, j), agent::<M>(x.qd, j));
+    for (k, &(j, w)) in topology.follower_neighbors(i).iter().enumerate() {
+        let (qj, qdj) = follower(k, j);
         for k in 0..M {
             e1[k] += w * (qi[k] - qj[k]);
             e1d[k] += w * (qdi[k] - qdj[k]);
         }
     }
-    for &(l, w) in topology.leader_neighbors(i) {
-        let (ql, qdl) = (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l));
+    for (k, &(l, w)) in topology.leader_neighbors(i).iter().enumerate() {
+        let (ql, qdl) = leader(k, l);
         for k in 0..M {
             e1[k] += w * (qi[k] - ql[k]);
             e1d[k] += w * (qdi[k] - qdl[k]);
@@ -267,6 +305,13 @@ fn inputs_fixed<const M: usize>(
             messages: r1.messages,
             stride,
             b: b.get(i).copied().unwrap_or(0.0),
+            received: r1.received.map(|r| {
+                let (a, n) = (
+                    topology.follower_arc_start(i),
+                    topology.follower_neighbors(i).len(),
+                );
+                r.get(a * stride..(a + n) * stride).unwrap_or(&[])
+            }),
         };
         let own = inbox.message(i);
         let (za, zb) = (

@@ -19,6 +19,7 @@ pub mod layout;
 pub mod leaders;
 pub mod metrics;
 pub mod models;
+pub mod network;
 pub mod overrides;
 mod parallel;
 pub mod presets;

@@ -50,6 +50,16 @@ pub const PRESETS: &[Preset] = &[
         build: paper_saturated,
     },
     Preset {
+        name: "paper-delay",
+        summary: "The paper's scenario with a 50 ms delay on every ring link; compare 0 / 20 / 50 / 100 / 300 ms (300 ms loses containment)",
+        build: paper_delay,
+    },
+    Preset {
+        name: "paper-directed",
+        summary: "The paper's scenario on a one-way ring F1→F2→F3→F4→F5→F1: L_B not symmetric, complex eigenvalues, still contained",
+        build: paper_directed,
+    },
+    Preset {
         name: "paper-double",
         summary: "Same network and leaders, nonidentical 3-D double integrators",
         build: paper_double,
@@ -146,6 +156,7 @@ pub(crate) fn paper_like(
             })
             .collect(),
         variants: Vec::new(),
+        network: Default::default(),
         edges: paper_edges(),
     }
 }
@@ -200,6 +211,46 @@ pub fn paper_vs_baselines() -> Scenario {
         ),
         variant("paper chi~0", &["controller.gains.chi=1e-6"]),
     ];
+    s
+}
+
+/// The paper's scenario with delayed ring links (the paper's conclusion names communication delay
+/// as future work). The delay is `[network] delay_secs`, and the leader links set their own
+/// `delay_secs = 0`, so `network.delay_secs=…` in a variant moves the ring's delay alone.
+pub fn paper_delay() -> Scenario {
+    let mut s = paper();
+    s.name = "paper-delay".into();
+    s.description = "The paper's scenario (§6) with every follower–follower link of the ring delayed by 50 ms (the leaders' links stay instant): each follower uses its neighbours' q, q̇, s and p as they were 50 ms ago. `containment compare paper-delay --out DIR` runs 0, 20, 50, 100 and 300 ms side by side: containment slows, the residual ‖E1‖ grows with the delay, and at 300 ms the followers never settle inside the hull.".into();
+    s.assumed.push("Not from the paper: delays on the ring (the paper assumes instant communication; its conclusion names delay as future work)".into());
+    s.network.delay_secs = 0.05;
+    for e in s.edges.iter_mut().filter(|e| e.from.starts_with('L')) {
+        e.delay_secs = Some(0.0);
+    }
+    let variant = |name: &str, d: f64| VariantSpec {
+        name: name.into(),
+        set: vec![format!("network.delay_secs={d}")],
+    };
+    s.variants = vec![
+        variant("instant", 0.0),
+        variant("20 ms", 0.02),
+        variant("50 ms", 0.05),
+        variant("100 ms", 0.1),
+        variant("300 ms", 0.3),
+    ];
+    s
+}
+
+/// The paper's scenario on a directed ring: Theorem 1 is proved for undirected follower graphs
+/// only, yet every follower is reachable from a leader and L_B's eigenvalues have positive real
+/// parts, so Lemma 1's equilibria lie in the hull and the run still contains.
+pub fn paper_directed() -> Scenario {
+    let mut s = paper();
+    s.name = "paper-directed".into();
+    s.description = "The paper's scenario (§6) with the ring made one-way, F1→F2→F3→F4→F5→F1, and the same leader links: each follower hears only the follower before it. L_B is not symmetric and has complex eigenvalues; Theorem 1 is not proved for this graph, and yet every follower still ends inside the leaders' hull.".into();
+    s.assumed.push("Not from the paper: a directed follower graph (Theorem 1 covers undirected follower graphs only)".into());
+    for e in s.edges.iter_mut().filter(|e| e.from.starts_with('F')) {
+        e.directed = true;
+    }
     s
 }
 
@@ -297,6 +348,7 @@ pub fn arms() -> Scenario {
         leaders,
         followers,
         variants: Vec::new(),
+        network: Default::default(),
         edges,
     }
 }
@@ -375,6 +427,7 @@ pub fn demo_2d() -> Scenario {
         leaders,
         followers,
         variants: Vec::new(),
+        network: Default::default(),
         edges,
     }
 }

@@ -8,6 +8,7 @@ pub use super::laws::paper::{GainSpec, Nu0Policy, PaperSpec};
 pub use super::laws::{GainOverride, LawSpec};
 use super::leaders::SineTerm;
 use super::models::{AuvParams, DisturbanceFrame, TwoLinkParams};
+pub use super::network::NetworkSpec;
 use serde::{Deserialize, Serialize};
 
 /// A complete scenario: network, plants, leaders, gains, disturbance and integration settings.
@@ -52,8 +53,12 @@ pub struct Scenario {
     /// by side, each a name and `PATH=VALUE` edits (default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub variants: Vec<VariantSpec>,
-    /// Communication edges, by node name: follower–follower edges are undirected, a leader–follower
-    /// edge means the leader transmits to the follower.
+    /// Communication channels' defaults for every edge (default: instant and lossless), e.g.
+    /// `[network] delay_secs = 0.05`; each edge may override them.
+    #[serde(default, skip_serializing_if = "NetworkSpec::is_instant")]
+    pub network: NetworkSpec,
+    /// Communication edges, by node name: follower–follower edges are undirected unless
+    /// `directed = true`; a leader–follower edge means the leader transmits to the follower.
     pub edges: Vec<EdgeSpec>,
 }
 
@@ -309,26 +314,60 @@ pub struct VariantSpec {
     pub set: Vec<String>,
 }
 
-/// A weighted edge between two named nodes.
+/// A weighted edge between two named nodes, with its communication channel.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EdgeSpec {
-    /// One end (for a leader edge, either end may be the leader).
+    /// One end (for a leader edge, either end may be the leader unless `directed`).
     pub from: String,
     /// The other end.
     pub to: String,
     /// a_ij > 0 (default: 1).
     #[serde(default = "one")]
     pub weight: f64,
+    /// Information flows from `from` to `to` only (default: false, both ways). A leader edge is
+    /// always one-way, leader to follower.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub directed: bool,
+    /// This edge's delay [s] (default: `network.delay_secs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_secs: Option<f64>,
+    /// This edge's probability of dropping a message, in [0, 1] (default: `network.loss_probability`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loss_probability: Option<f64>,
+    /// This edge's sender transmits at this rate [Hz], held in between (default: `network.sample_rate_hz`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_rate_hz: Option<f64>,
+    /// Time intervals `[t0, t1)` [s] during which the edge is down (switched off), ascending and
+    /// disjoint, e.g. `down = [[10, 20], [40, 45]]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub down: Vec<[f64; 2]>,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl EdgeSpec {
-    /// An edge of weight 1.
+    /// An undirected edge of weight 1 with the network's default channel.
     pub fn new(from: &str, to: &str) -> Self {
         Self {
             from: from.to_owned(),
             to: to.to_owned(),
             weight: 1.0,
+            directed: false,
+            delay_secs: None,
+            loss_probability: None,
+            sample_rate_hz: None,
+            down: Vec::new(),
+        }
+    }
+
+    /// A one-way edge of weight 1: `from` transmits to `to`.
+    pub fn directed(from: &str, to: &str) -> Self {
+        Self {
+            directed: true,
+            ..Self::new(from, to)
         }
     }
 }

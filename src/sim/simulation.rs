@@ -17,6 +17,8 @@ use super::laws::{Law, LawSpec};
 use super::layout::StateLayout;
 use super::leaders::{LeaderTrajectory, SinCosCache};
 use super::models::{DisturbanceLaw, Guard, MAX_DIM, Model, ModelError};
+use super::network::schedule::Schedule;
+use super::network::{Channels, Live, NetState, NetworkSpec, Received, Stage};
 use super::parallel::{Slots, over_followers, parallel};
 use super::scenario::{EdgeSpec, GainOverride, Scenario};
 use super::validate::{self, Report};
@@ -77,6 +79,8 @@ pub struct Snapshot {
     pub x: Vec<f64>,
     /// The disturbance generator's state after the last step.
     pub rng: DisturbanceRng,
+    /// What the channels hold: the delay history and held messages (empty for instant channels).
+    pub network: NetState,
 }
 
 /// The parts of the system that stay fixed during a step.
@@ -85,7 +89,18 @@ struct System {
     dim: usize,
     models: Vec<Model>,
     leaders: Vec<LeaderTrajectory>,
+    /// The graph in effect now: `base_topology` with the edges the schedule has switched off at weight 0.
     topology: Topology,
+    /// Every edge up.
+    base_topology: Topology,
+    /// Each edge's down intervals.
+    schedule: Schedule,
+    /// Each scenario edge's channel.
+    channel_specs: Vec<NetworkSpec>,
+    /// The compiled channels (`None`: every arc instant, no channel code runs).
+    channels: Option<Channels>,
+    /// Seed of the loss streams (the scenario's).
+    seed: u64,
     laws: Vec<Law>,
     layout: StateLayout,
     /// The ocean current each follower feels (`None`: still water).
@@ -100,6 +115,9 @@ struct Scratch {
     signals: ControllerSignals,
     leader_q: Vec<f64>,
     leader_qd: Vec<f64>,
+    /// States and messages as the channels deliver them (empty for instant channels).
+    received: Received,
+    received_msg: Vec<f64>,
 }
 
 impl Scratch {
@@ -114,7 +132,17 @@ impl Scratch {
             ),
             leader_q: vec![0.0; nl * m],
             leader_qd: vec![0.0; nl * m],
+            received: Received::default(),
+            received_msg: Vec::new(),
         }
+        .with_channels(sys.channels.as_ref())
+    }
+
+    fn with_channels(mut self, channels: Option<&Channels>) -> Self {
+        if let Some(c) = channels {
+            (self.received, self.received_msg) = c.received();
+        }
+        self
     }
 }
 
@@ -133,6 +161,10 @@ pub struct Simulation {
     /// Lemma 1 weights W (F×L), recomputed when the topology changes.
     weights: DMatrix<f64>,
     warnings: Vec<validate::Issue>,
+    /// What the channels hold (see [`NetState`]).
+    net: NetState,
+    /// Which edges the schedule has switched off now.
+    down: Vec<bool>,
 }
 
 impl Simulation {
@@ -149,11 +181,24 @@ impl Simulation {
         let mut x = vec![0.0; layout.len()];
         x[layout.q()].copy_from_slice(&c.q0);
         x[layout.qd()].copy_from_slice(&c.qd0);
+        let channels = Channels::compile(
+            &c.topology,
+            &c.channels,
+            scenario.integration.dt_secs,
+            scenario.seed,
+            m,
+            controller::message_stride(&c.laws, m),
+        );
         let sys = System {
             dim: m,
             models: c.models,
             leaders: c.leaders,
-            topology: c.topology,
+            topology: c.topology.clone(),
+            base_topology: c.topology,
+            schedule: c.schedule,
+            channel_specs: c.channels,
+            channels,
+            seed: scenario.seed,
             laws: c.laws,
             layout,
             currents: c.currents,
@@ -172,9 +217,15 @@ impl Simulation {
             // Validation already solved for Lemma 1's weights (and checked them finite).
             weights: c.equilibrium_weights,
             warnings: c.warnings,
+            net: NetState::default(),
+            down: vec![false; scenario.edges.len()],
         };
+        sim.apply_schedule();
         // Each law picks its z_i(0) from τ_i evaluated with z = 0 (the paper: ν(0) = 0 or −τ(0)).
-        sim.evaluate_controller();
+        // At t = 0 every channel delivers the senders' initial values, so this instant evaluation
+        // is also what the channels start from.
+        sim.evaluate_instant();
+        sim.start_channels(None);
         let z_part = sim.sys.layout.z();
         let (z_all, tau) = (&mut sim.x[z_part], &sim.scratch.signals.tau);
         for (i, law) in sim.sys.laws.iter().enumerate() {
@@ -346,7 +397,37 @@ impl Simulation {
         &self.scratch.signals
     }
 
+    /// Both rounds at the current state, as the first stage of the next step would see them
+    /// (through the channels, without recording anything).
     fn evaluate_controller(&mut self) {
+        if self.sys.channels.is_none() {
+            return self.evaluate_instant();
+        }
+        let stage = Stage {
+            step: self.step_index,
+            part: 0,
+            commit: false,
+        };
+        let t = self.time_secs();
+        let mut net = std::mem::take(&mut self.net);
+        let plant_dx = &mut vec![0.0; self.x.len()];
+        let dist = &self.disturbance;
+        // The right-hand side's own code path (its ż and q̈ are discarded); a model error here
+        // only means the plant cannot be evaluated, and the signals are still the controller's.
+        let _ = rhs(
+            &self.sys,
+            dist,
+            t,
+            &self.x,
+            plant_dx,
+            &mut self.scratch,
+            Some((&mut net, stage)),
+        );
+        self.net = net;
+    }
+
+    /// Both rounds at the current state with instant channels.
+    fn evaluate_instant(&mut self) {
         let t = self.time_secs();
         fill_leaders(&self.sys, t, &mut self.scratch);
         let (q, qd, z) = self.sys.layout.split(&self.x);
@@ -358,6 +439,7 @@ impl Simulation {
             z_offsets: self.sys.layout.z_offsets(),
             leader_q: &self.scratch.leader_q,
             leader_qd: &self.scratch.leader_qd,
+            received: None,
         };
         controller::evaluate(
             &self.sys.topology,
@@ -365,6 +447,48 @@ impl Simulation {
             &state,
             &mut self.scratch.signals,
         );
+    }
+
+    /// (Re)start the channels from an instant evaluation at the current state: frame `step`
+    /// recorded and every receiver holding the live value; `previous` keeps its history (an edit).
+    fn start_channels(&mut self, previous: Option<&NetState>) {
+        let Some(ch) = &self.sys.channels else {
+            self.net = NetState::default();
+            return;
+        };
+        let (q, qd, _) = self.sys.layout.split(&self.x);
+        let live = Live {
+            q,
+            qd,
+            leader_q: &self.scratch.leader_q,
+            leader_qd: &self.scratch.leader_qd,
+        };
+        self.net = ch.start(
+            previous,
+            self.step_index,
+            live,
+            &self.scratch.signals.messages,
+        );
+    }
+
+    /// Switch the schedule's edges off or on for the current step instant; the graph and Lemma
+    /// 1's weights follow (kept as they were if an interval breaks Assumption 5: validation warned).
+    fn apply_schedule(&mut self) {
+        if self.sys.schedule.is_empty() {
+            return;
+        }
+        let down = self.sys.schedule.down_at(self.time_secs());
+        if down == self.down {
+            return;
+        }
+        self.sys.topology = self
+            .sys
+            .base_topology
+            .with_edges_down(|e| down.get(e).copied().unwrap_or(false));
+        if let Some(w) = self.sys.topology.equilibrium_weights() {
+            self.weights = w;
+        }
+        self.down = down;
     }
 
     /// Advance one RK4 step of `dt`. On error the state is left at the start of the failed step.
@@ -405,12 +529,17 @@ impl Simulation {
     }
 
     fn step_inner(&mut self) -> Result<(), Failure> {
+        self.apply_schedule();
         let t = self.time_secs();
         self.disturbance.begin_step();
         let mut plant = Plant {
             sys: &self.sys,
             dist: &self.disturbance,
             scratch: &mut self.scratch,
+            net: self.sys.channels.as_ref().map(|_| &mut self.net),
+            step: self.step_index,
+            t0: t,
+            dt: self.dt,
         };
         self.rk4
             .step(&mut plant, t, self.dt, &self.x, &mut self.x_stage)?;
@@ -471,6 +600,7 @@ impl Simulation {
             step_index: self.step_index,
             x: self.x.clone(),
             rng: self.disturbance.rng().clone(),
+            network: self.net.clone(),
         }
     }
 
@@ -483,6 +613,16 @@ impl Simulation {
         self.x.copy_from_slice(&snap.x);
         self.step_index = snap.step_index;
         self.disturbance.set_rng(snap.rng.clone());
+        self.apply_schedule();
+        // A snapshot taken under other channels (an edit since) restarts them from here.
+        if self.sys.channels.is_some() {
+            if snap.network.same_layout(&self.net) {
+                self.net = snap.network.clone();
+            } else {
+                self.evaluate_instant();
+                self.start_channels(None);
+            }
+        }
         true
     }
 
@@ -555,19 +695,53 @@ impl Simulation {
             self.rk4 = Rk4::new(self.sys.layout.len());
         }
         self.sys.laws = laws;
-        self.scratch = Scratch::new(&self.sys);
+        self.recompile_channels();
     }
 
-    /// Replace the edge list. Validated first (unknown nodes, weights, Assumption 5, the laws'
-    /// message needs); on error nothing changes and the report says why. The state is kept.
+    /// Compile the channels for the current graph, laws and channel settings, keeping what is in
+    /// flight (the history's frames; receivers hold the current live values).
+    fn recompile_channels(&mut self) {
+        let m = self.sys.dim;
+        self.sys.channels = Channels::compile(
+            &self.sys.base_topology,
+            &self.sys.channel_specs,
+            self.dt,
+            self.sys.seed,
+            m,
+            controller::message_stride(&self.sys.laws, m),
+        );
+        self.scratch = Scratch::new(&self.sys);
+        let previous = std::mem::take(&mut self.net);
+        self.evaluate_instant();
+        self.start_channels(Some(&previous));
+    }
+
+    /// Replace the edge list. Validated first (unknown nodes, weights, channels, Assumption 5, the
+    /// laws' message needs); on error nothing changes and the report says why. The state is kept.
     pub fn set_edges(&mut self, edges: Vec<EdgeSpec>) -> Result<Report, Report> {
+        self.set_network(self.scenario.network.clone(), edges)
+    }
+
+    /// Replace the network-wide channel defaults and the edge list together (see [`Self::set_edges`]).
+    /// What is in flight stays: delayed receivers keep reading the recorded history.
+    pub fn set_network(
+        &mut self,
+        network: NetworkSpec,
+        edges: Vec<EdgeSpec>,
+    ) -> Result<Report, Report> {
         let names = validate::node_names(&self.scenario);
         let mut r = Report::default();
-        let (fe, le) = validate::compile_edge_list(&mut r, &edges, &names);
+        let (fa, la) = validate::compile_edge_list(&mut r, &edges, &names);
+        let mut candidate = self.scenario.clone();
+        candidate.network = network;
+        candidate.edges = edges;
+        let specs = validate::network::check_channels(&mut r, &candidate);
+        let stride = controller::message_stride(&self.sys.laws, self.sys.dim);
+        validate::network::check_history_size(&mut r, &candidate, &specs, stride);
         if !r.is_valid() {
             return Err(r);
         }
-        let topology = Topology::new(self.num_leaders(), self.num_followers(), &fe, &le);
+        let topology = Topology::from_arcs(self.num_leaders(), self.num_followers(), &fa, &la);
         validate::check_assumption5(&mut r, &self.scenario, &topology);
         validate::check_law_neighbours(
             &mut r,
@@ -582,11 +756,24 @@ impl Simulation {
         let Some(weights) = validate::check_equilibrium_weights(&mut r, &topology) else {
             return Err(r);
         };
-        self.sys.topology = topology;
+        let schedule = validate::network::schedule_of(&candidate);
+        validate::network::check_network_effects(&mut r, &candidate, &topology, &specs, &schedule);
+        self.sys.topology = topology.clone();
+        self.sys.base_topology = topology;
+        self.sys.schedule = schedule;
+        self.sys.channel_specs = specs;
         self.weights = weights;
-        self.scenario.edges = edges;
+        self.down = vec![false; candidate.edges.len()];
+        self.scenario = candidate;
+        self.apply_schedule();
+        self.recompile_channels();
         self.warnings = r.warnings.clone();
         Ok(r)
+    }
+
+    /// Bytes the channels hold now (the delay history; 0 for instant channels).
+    pub fn channel_bytes(&self) -> usize {
+        self.net.history_bytes()
     }
 }
 
@@ -622,12 +809,32 @@ struct Plant<'a> {
     sys: &'a System,
     dist: &'a Disturbance,
     scratch: &'a mut Scratch,
+    /// The channels' state, when some arc is not instant.
+    net: Option<&'a mut NetState>,
+    /// The step being taken: its index and start time, and dt.
+    step: u64,
+    t0: f64,
+    dt: f64,
 }
 
 impl OdeSystem for Plant<'_> {
     type Error = Failure;
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Failure> {
-        rhs(self.sys, self.dist, t, x, dx, self.scratch)
+        // The integrator's stage times are t0, t0 + dt/2 (twice) and t0 + dt, computed as here.
+        let part = if t == self.t0 {
+            0
+        } else if t == self.t0 + 0.5 * self.dt {
+            1
+        } else {
+            2
+        };
+        let stage = Stage {
+            step: self.step,
+            part,
+            commit: true,
+        };
+        let net = self.net.as_deref_mut().map(|n| (n, stage));
+        rhs(self.sys, self.dist, t, x, dx, self.scratch, net)
     }
 }
 
@@ -643,25 +850,43 @@ fn rhs(
     x: &[f64],
     dx: &mut [f64],
     scratch: &mut Scratch,
+    mut net: Option<(&mut NetState, Stage)>,
 ) -> Result<(), Failure> {
     let m = sys.dim;
     let nf = sys.models.len();
     let (q, qd, z) = sys.layout.split(x);
     fill_leaders(sys, t, scratch);
+    let Scratch {
+        signals: sig,
+        leader_q,
+        leader_qd,
+        received,
+        received_msg,
+    } = scratch;
+    let live = Live {
+        q,
+        qd,
+        leader_q,
+        leader_qd,
+    };
+    let channels = sys.channels.as_ref().zip(net.as_mut());
+    if let Some((ch, (st, stage))) = &channels {
+        ch.receive_states(st, *stage, live, &sys.leaders, received);
+    }
     let state = NetworkState {
         dim: m,
         q,
         qd,
         z,
         z_offsets: sys.layout.z_offsets(),
-        leader_q: &scratch.leader_q,
-        leader_qd: &scratch.leader_qd,
+        leader_q,
+        leader_qd,
+        received: channels.is_some().then_some(&*received),
     };
     let (dq, dqd, dz, da) = sys.layout.split4_mut(dx);
     let actuator_state = sys.layout.split4(x).3;
     dq.copy_from_slice(qd);
     let stage = dist.stage(t);
-    let sig = &mut scratch.signals;
     let stride = sig.message_stride;
     let threads = parallel(nf * m);
     let _ = over_followers::<std::convert::Infallible, 3>(
@@ -682,13 +907,17 @@ fn rhs(
             Ok(())
         },
     );
+    if let Some((ch, (st, stage))) = &channels {
+        ch.receive_messages(st, *stage, &sig.messages, received_msg);
+    }
     let r1 = Round1 {
         e1: &sig.e1,
         e1_dot: &sig.e1_dot,
         messages: &sig.messages,
         stride,
+        received: channels.is_some().then_some(&received_msg[..]),
     };
-    over_followers(
+    let result = over_followers(
         nf,
         threads,
         [
@@ -712,7 +941,11 @@ fn rhs(
             };
             plants(sys, dist, &stage, t, &state, range, tau, qdd, acts)
         },
-    )
+    );
+    if let Some((ch, (st, stage))) = channels {
+        ch.commit(st, *stage, live, &sig.messages, received, received_msg);
+    }
+    result
 }
 
 /// The actuators' lag states (all of A) and their derivatives (just the followers of one range).

@@ -3,15 +3,17 @@
 //! ([`Compiled`]), so there is one place that interprets the file. A follower's model and current
 //! are checked in [`vehicle`].
 
-use super::graph::{FollowerEdge, LeaderEdge, Topology};
+use super::graph::{Arc, Topology};
 use super::laws::Law;
 use super::leaders::LeaderTrajectory;
 use super::models::{MAX_DIM, Model};
-use super::scenario::{EdgeSpec, ModelSpec, MotionSpec, Scenario};
-use std::collections::{BTreeMap, HashMap};
+use super::scenario::{ModelSpec, MotionSpec, Scenario};
+pub use network::compile_edge_list;
+use std::collections::HashMap;
 use std::fmt;
 use vehicle::{check_current, compile_model};
 
+pub mod network;
 mod vehicle;
 
 /// One finding about a scenario.
@@ -114,6 +116,10 @@ pub struct Compiled {
     pub qd0: Vec<f64>,
     /// Lemma 1's weights W = −L_B⁻¹ L_L (F×L), finite.
     pub equilibrium_weights: nalgebra::DMatrix<f64>,
+    /// Each scenario edge's channel (`[network]` with the edge's own settings).
+    pub channels: Vec<super::network::NetworkSpec>,
+    /// Each edge's down intervals.
+    pub schedule: super::network::schedule::Schedule,
     /// Warnings found while compiling.
     pub warnings: Vec<Issue>,
 }
@@ -289,16 +295,25 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
             None => {}
         }
     }
-    let (fe, le) = compile_edges(&mut r, s, &names);
+    let (fa, la) = compile_edges(&mut r, s, &names);
+    let channels = network::check_channels(&mut r, s);
+    network::check_history_size(
+        &mut r,
+        s,
+        &channels,
+        super::controller::message_stride(&laws, m),
+    );
     if !r.is_valid() {
         return Err(r);
     }
-    let topology = Topology::new(s.leaders.len(), s.followers.len(), &fe, &le);
+    let topology = Topology::from_arcs(s.leaders.len(), s.followers.len(), &fa, &la);
+    let schedule = network::schedule_of(s);
     check_assumption5(&mut r, s, &topology);
     check_law_neighbours(&mut r, s, &topology, &laws, m);
     if !r.is_valid() {
         return Err(r);
     }
+    network::check_network_effects(&mut r, s, &topology, &channels, &schedule);
     let Some(equilibrium_weights) = check_equilibrium_weights(&mut r, &topology) else {
         return Err(r);
     };
@@ -313,6 +328,8 @@ pub fn compile(s: &Scenario) -> Result<Compiled, Report> {
         q0,
         qd0,
         equilibrium_weights,
+        channels,
+        schedule,
         warnings: r.warnings,
     })
 }
@@ -524,107 +541,8 @@ fn compile_edges(
     r: &mut Report,
     s: &Scenario,
     names: &HashMap<String, (bool, usize)>,
-) -> (Vec<FollowerEdge>, Vec<LeaderEdge>) {
+) -> (Vec<Arc>, Vec<Arc>) {
     compile_edge_list(r, &s.edges, names)
-}
-
-/// Check an edge list against node names; returns follower and leader edges.
-pub fn compile_edge_list(
-    r: &mut Report,
-    edges: &[EdgeSpec],
-    names: &HashMap<String, (bool, usize)>,
-) -> (Vec<FollowerEdge>, Vec<LeaderEdge>) {
-    // Key: (is_leader_edge, a, b) with a < b for follower edges; value: (weight, first edge index).
-    let mut seen: BTreeMap<(bool, usize, usize), (f64, usize)> = BTreeMap::new();
-    let (mut fe, mut le) = (Vec::new(), Vec::new());
-    for (k, e) in edges.iter().enumerate() {
-        let field = format!("edges[{k}]");
-        let from = names.get(&e.from);
-        let to = names.get(&e.to);
-        for (end, name, node) in [("from", &e.from, from), ("to", &e.to, to)] {
-            if node.is_none() {
-                let mut known: Vec<&String> = names.keys().collect();
-                known.sort();
-                let known: Vec<&str> = known.iter().map(|s| s.as_str()).collect();
-                r.error(
-                    format!("{field}.{end}"),
-                    format!("\"{name}\" is not a leader or follower"),
-                    format!("use one of: {}", known.join(", ")),
-                );
-            }
-        }
-        let (Some(&a), Some(&b)) = (from, to) else {
-            continue;
-        };
-        if !(e.weight.is_finite() && e.weight > 0.0) {
-            r.error(
-                format!("{field}.weight"),
-                format!("is {}; edge weights must be positive and finite", e.weight),
-                "use a positive weight such as 1",
-            );
-            continue;
-        }
-        if !positive_in_range(e.weight) {
-            r.error(
-                format!("{field}.weight"),
-                format!(
-                    "is {:e}; edge weights must be between {MIN_POSITIVE:e} and {MAX_MAGNITUDE:e}",
-                    e.weight
-                ),
-                "use a positive weight such as 1",
-            );
-            continue;
-        }
-        let key = match (a, b) {
-            _ if e.from == e.to => {
-                r.error(
-                    &field,
-                    format!("is a self loop on \"{}\"", e.from),
-                    "connect two different nodes",
-                );
-                continue;
-            }
-            ((true, _), (true, _)) => {
-                r.error(
-                    &field,
-                    format!(
-                        "connects two leaders (\"{}\", \"{}\"); leaders only transmit to followers",
-                        e.from, e.to
-                    ),
-                    "connect a leader to a follower, or two followers",
-                );
-                continue;
-            }
-            ((true, l), (false, i)) | ((false, i), (true, l)) => (true, l, i),
-            ((false, i), (false, j)) => (false, i.min(j), i.max(j)),
-        };
-        match seen.get(&key) {
-            Some(&(w, first)) if w != e.weight => {
-                r.error(
-                    &field,
-                    format!(
-                        "repeats edges[{first}] ({} – {}) with a different weight ({} vs {w})",
-                        e.from, e.to, e.weight
-                    ),
-                    "give each edge once",
-                );
-            }
-            Some(&(_, first)) => r.warn(
-                &field,
-                format!("repeats edges[{first}] ({} – {})", e.from, e.to),
-                "remove the duplicate",
-            ),
-            None => {
-                seen.insert(key, (e.weight, k));
-                if key.0 {
-                    le.push((key.1, key.2, e.weight));
-                } else {
-                    fe.push((key.1, key.2, e.weight));
-                }
-            }
-        }
-    }
-    (fe, le)
 }
 
 /// Lemma 1's weights W = −L_B⁻¹ L_L exist and are finite (L_B numerically positive definite).

@@ -42,15 +42,31 @@ pub struct Inbox<'a> {
     pub stride: usize,
     /// b_i = Σ_l a_il, the total weight of the leaders it hears.
     pub b: f64,
+    /// Through channels that delay, drop or sample: the message each neighbour's arc delivered,
+    /// `stride` numbers per entry of `neighbours` (`None`: instant, read `messages`).
+    pub received: Option<&'a [f64]>,
 }
 
-impl Inbox<'_> {
-    /// Follower j's message (empty if out of range).
+impl<'a> Inbox<'a> {
+    /// Follower j's message as it transmits it now (empty if out of range).
     #[inline(always)]
-    pub fn message(&self, j: usize) -> &[f64] {
+    pub fn message(&self, j: usize) -> &'a [f64] {
         self.messages
             .get(j * self.stride..(j + 1) * self.stride)
             .unwrap_or(&[])
+    }
+
+    /// `(a_ij, message)` for each follower neighbour j, as follower i receives it.
+    #[inline(always)]
+    pub fn heard(&self) -> impl Iterator<Item = (f64, &'a [f64])> + '_ {
+        let s = self.stride;
+        self.neighbours
+            .iter()
+            .enumerate()
+            .map(move |(k, &(j, w))| match self.received {
+                None => (w, self.message(j)),
+                Some(r) => (w, r.get(k * s..(k + 1) * s).unwrap_or(&[])),
+            })
     }
 }
 

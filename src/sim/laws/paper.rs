@@ -215,8 +215,7 @@ impl ControlLaw for PaperLaw {
             tau[k] = -bi * si[k] + nui[k];
             nud[k] = -bi * pi[k];
         }
-        for &(j, w) in inbox.neighbours {
-            let msg = inbox.message(j);
+        for (w, msg) in inbox.heard() {
             let (sj, pj) = (head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[])));
             for k in 0..M {
                 tau[k] += w * (sj[k] - si[k]);

@@ -3,12 +3,17 @@
 //! equilibrium rings move); an invalid one stays pending, is shown with the unreachable followers
 //! named, and the running simulation keeps the last valid topology.
 
+mod channels;
+mod graph;
+
 use super::theme;
+use crate::sim::check::CheckReport;
 use crate::sim::graph::Topology;
+use crate::sim::network::NetworkSpec;
 use crate::sim::scenario::EdgeSpec;
 use crate::sim::validate::{self, Issue, Report};
 use crate::sim::{Run, Scenario};
-use egui::{Color32, Pos2, Rect, RichText, Sense, Stroke, Vec2};
+use egui::RichText;
 
 /// Above this many nodes the graph uses one hit test instead of a widget per node.
 const MAX_NODE_WIDGETS: usize = 200;
@@ -45,6 +50,10 @@ pub enum EditStatus {
 #[derive(Clone, Debug)]
 pub struct TopologyEditor {
     pending: Vec<EdgeSpec>,
+    /// The network-wide channel defaults being edited.
+    pending_network: NetworkSpec,
+    /// The edge whose channel the sliders edit (`None`: all edges).
+    channel_edge: Option<usize>,
     selected: Option<Node>,
     status: EditStatus,
     new_weight: f64,
@@ -57,6 +66,8 @@ impl TopologyEditor {
     pub fn new(run: &Run) -> Self {
         Self {
             pending: run.sim().scenario().edges.clone(),
+            pending_network: run.sim().scenario().network.clone(),
+            channel_edge: None,
             selected: None,
             status: EditStatus::Unchanged,
             new_weight: 1.0,
@@ -82,6 +93,7 @@ impl TopologyEditor {
     /// Whether the pending list is what the simulation runs.
     pub fn is_applied(&self, run: &Run) -> bool {
         self.pending == run.sim().scenario().edges
+            && self.pending_network == run.sim().scenario().network
     }
 
     fn node_name(s: &Scenario, n: Node) -> Option<String> {
@@ -125,9 +137,8 @@ impl TopologyEditor {
                     (na, nb)
                 };
                 self.pending.push(EdgeSpec {
-                    from,
-                    to,
                     weight: self.new_weight,
+                    ..EdgeSpec::new(&from, &to)
                 });
             }
         }
@@ -143,18 +154,82 @@ impl TopologyEditor {
         self.apply(run)
     }
 
+    /// Make follower edge `k` one-way (`from` → `to`) or undirected; then try to apply.
+    pub fn set_directed(&mut self, run: &mut Run, k: usize, directed: bool) -> bool {
+        let Some(e) = self.pending.get_mut(k) else {
+            return false;
+        };
+        e.directed = directed;
+        self.apply(run)
+    }
+
+    /// Reverse one-way edge `k`; then try to apply.
+    pub fn reverse(&mut self, run: &mut Run, k: usize) -> bool {
+        let Some(e) = self.pending.get_mut(k) else {
+            return false;
+        };
+        std::mem::swap(&mut e.from, &mut e.to);
+        self.apply(run)
+    }
+
+    /// The channel defaults being edited.
+    pub fn pending_network(&self) -> &NetworkSpec {
+        &self.pending_network
+    }
+
+    /// Pick the edge whose channel the sliders edit (`None`: all edges).
+    pub fn select_channel(&mut self, edge: Option<usize>) {
+        self.channel_edge = edge.filter(|&k| k < self.pending.len());
+    }
+
+    /// Set a channel field of every edge (`None`: the network defaults, clearing each edge's own
+    /// value of that field) or of edge `k`; then try to apply.
+    pub fn set_channel(&mut self, run: &mut Run, edge: Option<usize>, field: ChannelField) -> bool {
+        match edge {
+            None => {
+                match field {
+                    ChannelField::Delay(d) => self.pending_network.delay_secs = d,
+                    ChannelField::Loss(p) => self.pending_network.loss_probability = p,
+                    ChannelField::Rate(r) => self.pending_network.sample_rate_hz = r,
+                }
+                for e in &mut self.pending {
+                    match field {
+                        ChannelField::Delay(_) => e.delay_secs = None,
+                        ChannelField::Loss(_) => e.loss_probability = None,
+                        ChannelField::Rate(_) => e.sample_rate_hz = None,
+                    }
+                }
+            }
+            Some(k) => {
+                let Some(e) = self.pending.get_mut(k) else {
+                    return false;
+                };
+                match field {
+                    ChannelField::Delay(d) => e.delay_secs = Some(d),
+                    ChannelField::Loss(p) => e.loss_probability = Some(p),
+                    // An edge cannot unset a network-wide rate by `None`: a rate at or above the
+                    // step rate transmits every step.
+                    ChannelField::Rate(r) => e.sample_rate_hz = r,
+                }
+            }
+        }
+        self.apply(run)
+    }
+
     /// Remove pending edge `k`; then try to apply.
     pub fn remove(&mut self, run: &mut Run, k: usize) -> bool {
         if k >= self.pending.len() {
             return false;
         }
         self.pending.remove(k);
+        self.channel_edge = None;
         self.apply(run)
     }
 
     /// Throw the pending edits away and show the running topology again.
     pub fn revert(&mut self, run: &Run) {
         self.pending = run.sim().scenario().edges.clone();
+        self.pending_network = run.sim().scenario().network.clone();
         self.status = EditStatus::Unchanged;
         self.unreachable.clear();
         self.selected = None;
@@ -163,7 +238,10 @@ impl TopologyEditor {
     /// Validate the pending list and, if it is valid, apply it to the running simulation.
     pub fn apply(&mut self, run: &mut Run) -> bool {
         self.unreachable = pending_unreachable(run.sim().scenario(), &self.pending);
-        match run.sim_mut().set_edges(self.pending.clone()) {
+        match run
+            .sim_mut()
+            .set_network(self.pending_network.clone(), self.pending.clone())
+        {
             Ok(r) => {
                 run.refresh_latest();
                 self.status = EditStatus::Applied(r.warnings);
@@ -181,42 +259,28 @@ impl TopologyEditor {
 fn pending_unreachable(s: &Scenario, edges: &[EdgeSpec]) -> Vec<usize> {
     let names = validate::node_names(s);
     let mut r = Report::default();
-    let (fe, le) = validate::compile_edge_list(&mut r, edges, &names);
-    Topology::new(s.leaders.len(), s.followers.len(), &fe, &le).unreachable_followers()
+    let (fa, la) = validate::compile_edge_list(&mut r, edges, &names);
+    Topology::from_arcs(s.leaders.len(), s.followers.len(), &fa, &la).unreachable_followers()
 }
 
-/// Screen positions: leaders in a row on top, followers on a circle below.
-fn layout(rect: Rect, nl: usize, nf: usize) -> (Vec<Pos2>, Vec<Pos2>) {
-    let top = rect.top() + 22.0;
-    let leaders = (0..nl)
-        .map(|l| {
-            Pos2::new(
-                rect.left() + rect.width() * (l as f32 + 0.5) / nl.max(1) as f32,
-                top,
-            )
-        })
-        .collect();
-    let r = ((rect.height() - 70.0) * 0.5)
-        .min(rect.width() * 0.5 - 24.0)
-        .max(10.0);
-    let c = Pos2::new(rect.center().x, top + 34.0 + r);
-    let followers = (0..nf)
-        .map(|i| {
-            let a =
-                -std::f32::consts::FRAC_PI_2 + std::f32::consts::TAU * i as f32 / nf.max(1) as f32;
-            c + r * Vec2::angled(a)
-        })
-        .collect();
-    (leaders, followers)
+/// One channel setting, as the sliders change it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ChannelField {
+    /// Delay [s].
+    Delay(f64),
+    /// Loss probability.
+    Loss(f64),
+    /// Sampling rate [Hz] (`None`: continuous).
+    Rate(Option<f64>),
 }
 
-/// Draw the editor. `lb_eigenvalues` describe the running topology. Returns whether an edit
-/// was applied to the running simulation this frame.
+/// Draw the editor. `check` describes the running topology. Returns whether an edit was applied
+/// to the running simulation this frame.
 pub fn topology_ui(
     ui: &mut egui::Ui,
     run: &mut Run,
     ed: &mut TopologyEditor,
-    lb_eigenvalues: Option<&[f64]>,
+    check: Option<&CheckReport>,
     dark: bool,
 ) -> bool {
     let (nl, nf) = (run.sim().num_leaders(), run.sim().num_followers());
@@ -240,12 +304,12 @@ pub fn topology_ui(
     if nf <= MAX_DRAWN_GRAPH {
         ui.label(
             RichText::new(
-                "Click two nodes to add or remove an edge (a leader and a follower: a leader link).",
+                "Click two nodes to add or remove an edge (a leader and a follower: a leader link). Arrows: one-way; dashed: delayed, lossy, sampled or switching.",
             )
             .small()
             .weak(),
         );
-        changed |= graph_view(ui, run, ed, nl, nf);
+        changed |= graph::graph_view(ui, run, ed, nl, nf);
     } else {
         let t = run.sim().topology();
         let leader_links = t.b().iter().filter(|&&b| b > 0.0).count();
@@ -320,16 +384,19 @@ pub fn topology_ui(
         .default_open(nf <= 12)
         .show(ui, |ui| {
             let mut action: Option<(usize, Option<f64>)> = None;
+            let mut edge_action: Option<EdgeAction> = None;
             egui::ScrollArea::vertical()
                 .max_height(180.0)
                 .id_salt("edge_scroll")
                 .show(ui, |ui| {
                     egui::Grid::new("edge_grid")
                         .striped(true)
-                        .num_columns(3)
+                        .num_columns(5)
                         .show(ui, |ui| {
                             for (k, e) in ed.pending.iter().enumerate().take(MAX_EDGE_ROWS) {
-                                let arrow = if leader_names.contains(&e.from) {
+                                let leader_edge =
+                                    leader_names.contains(&e.from) || leader_names.contains(&e.to);
+                                let arrow = if leader_edge || e.directed {
                                     "→"
                                 } else {
                                     "–"
@@ -351,6 +418,52 @@ pub fn topology_ui(
                                 {
                                     action = Some((k, None));
                                 }
+                                if leader_edge {
+                                    ui.label("");
+                                } else {
+                                    let (text, tip) = if e.directed {
+                                        (
+                                            "one-way",
+                                            "information flows from → to only: click for both ways",
+                                        )
+                                    } else {
+                                        ("both ways", "click to make it one-way (from → to)")
+                                    };
+                                    if ui
+                                        .small_button(text)
+                                        .accessible_name(format!(
+                                            "direction {} {arrow} {}",
+                                            e.from, e.to
+                                        ))
+                                        .on_hover_text(tip)
+                                        .clicked()
+                                    {
+                                        edge_action = Some(EdgeAction::Direction(k, !e.directed));
+                                    }
+                                    if e.directed
+                                        && ui
+                                            .small_button("⇆")
+                                            .accessible_name(format!(
+                                                "reverse {} {arrow} {}",
+                                                e.from, e.to
+                                            ))
+                                            .on_hover_text("reverse the direction")
+                                            .clicked()
+                                    {
+                                        edge_action = Some(EdgeAction::Reverse(k));
+                                    }
+                                }
+                                let chosen = ed.channel_edge == Some(k);
+                                if ui
+                                    .selectable_label(chosen, "channel")
+                                    .accessible_name(format!("channel {} {arrow} {}", e.from, e.to))
+                                    .on_hover_text(
+                                        "edit this edge's delay, loss and sampling below",
+                                    )
+                                    .clicked()
+                                {
+                                    edge_action = Some(EdgeAction::Channel((!chosen).then_some(k)));
+                                }
                                 ui.end_row();
                             }
                         });
@@ -367,42 +480,21 @@ pub fn topology_ui(
                 }
                 None => {}
             }
+            match edge_action {
+                Some(EdgeAction::Direction(k, d)) => changed |= ed.set_directed(run, k, d),
+                Some(EdgeAction::Reverse(k)) => changed |= ed.reverse(run, k),
+                Some(EdgeAction::Channel(k)) => ed.select_channel(k),
+                None => {}
+            }
         });
+    changed |= channels::channel_ui(ui, run, ed);
 
     // The running topology's spectrum and Lemma 1 weights.
     egui::CollapsingHeader::new("L_B eigenvalues and W (running topology)")
         .id_salt("lb_w")
         .default_open(nf <= 12)
         .show(ui, |ui| {
-            match lb_eigenvalues {
-                Some(ev) if !ev.is_empty() => {
-                    let shown: Vec<String> =
-                        ev.iter().take(24).map(|v| format!("{v:.4}")).collect();
-                    let more = if ev.len() > 24 {
-                        format!(" … ({} in all)", ev.len())
-                    } else {
-                        String::new()
-                    };
-                    let pd = ev.iter().all(|v| *v > 0.0);
-                    ui.label(format!("λ(L_B) = {}{more}", shown.join(", ")));
-                    ui.colored_label(
-                        theme::verdict(Some(pd), dark),
-                        if pd {
-                            "L_B positive definite"
-                        } else {
-                            "L_B not positive definite"
-                        },
-                    );
-                }
-                _ => {
-                    ui.label(
-                        RichText::new(
-                            "L_B eigenvalues skipped for large networks (more than 500 followers)",
-                        )
-                        .weak(),
-                    );
-                }
-            }
+            spectrum_ui(ui, check, dark);
             let scenario = run.sim().scenario();
             let w = run.sim().equilibrium_weights();
             ui.label(
@@ -438,193 +530,54 @@ pub fn topology_ui(
     changed
 }
 
-/// The clickable graph drawing (small and medium networks). Returns whether an edit was applied.
-fn graph_view(
-    ui: &mut egui::Ui,
-    run: &mut Run,
-    ed: &mut TopologyEditor,
-    nl: usize,
-    nf: usize,
-) -> bool {
-    let mut changed = false;
-    let scenario = run.sim().scenario().clone();
-    // The graph.
-    let w = ui.available_width().max(120.0);
-    let h = (w * 0.85).clamp(160.0, 320.0);
-    let (rect, bg) = ui.allocate_exact_size(Vec2::new(w, h), Sense::click());
-    let painter = ui.painter_at(rect);
-    let visuals = ui.visuals().clone();
-    painter.rect_filled(rect, 4.0, visuals.extreme_bg_color);
-    let (lp, fp) = layout(rect, nl, nf);
-    let names = validate::node_names(&scenario);
-    let pos_of = |name: &str| -> Option<Pos2> {
-        match names.get(name) {
-            Some(&(true, l)) => lp.get(l).copied(),
-            Some(&(false, i)) => fp.get(i).copied(),
-            None => None,
-        }
-    };
-    let edge_colour = visuals
-        .widgets
-        .noninteractive
-        .fg_stroke
-        .color
-        .gamma_multiply(0.6);
-    let font = egui::FontId::proportional(11.0);
-    for e in &ed.pending {
-        let (Some(a), Some(b)) = (pos_of(&e.from), pos_of(&e.to)) else {
-            continue;
-        };
-        let leader_edge =
-            names.get(&e.from).is_some_and(|n| n.0) || names.get(&e.to).is_some_and(|n| n.0);
-        let stroke = Stroke::new(
-            (1.0 + e.weight.clamp(0.1, 5.0) as f32 * 0.6).min(4.0),
-            if leader_edge {
-                theme::LEADER
-            } else {
-                edge_colour
-            },
-        );
-        painter.line_segment([a, b], stroke);
-        if leader_edge {
-            // Arrow head at the follower end: leaders transmit.
-            let (tail, head) = if names.get(&e.from).is_some_and(|n| n.0) {
-                (a, b)
-            } else {
-                (b, a)
-            };
-            let dir = (head - tail).normalized();
-            let tip = head - dir * 9.0;
-            let side = dir.rot90() * 4.0;
-            painter.add(egui::Shape::convex_polygon(
-                vec![tip, tip - dir * 7.0 + side, tip - dir * 7.0 - side],
-                theme::LEADER,
-                Stroke::NONE,
-            ));
-        }
-        if nf <= MAX_LABELLED && (e.weight != 1.0 || nf <= 12) {
-            let mid = a + (b - a) * 0.5;
-            painter.text(
-                mid,
-                egui::Align2::CENTER_CENTER,
-                format!("{:.3}", e.weight)
-                    .trim_end_matches('0')
-                    .trim_end_matches('.'),
-                font.clone(),
-                visuals.text_color(),
-            );
-        }
-    }
-    let r_node = if nf <= MAX_LABELLED {
-        10.0
-    } else {
-        (600.0 / nf as f32).clamp(1.5, 6.0)
-    };
-    let mut clicked: Option<Node> = None;
-    let total_nodes = nl + nf;
-    let selected = ed.selected;
-    let ring = |n: Node, p: Pos2| {
-        if selected == Some(n) {
-            painter.circle_stroke(
-                p,
-                r_node + 4.0,
-                Stroke::new(2.5, visuals.selection.stroke.color),
-            );
-        }
-    };
-    for (l, &p) in lp.iter().enumerate() {
-        let n = Node::Leader(l);
-        painter.rect_filled(
-            Rect::from_center_size(p, Vec2::splat(2.0 * r_node)),
-            2.0,
-            theme::LEADER,
-        );
-        ring(n, p);
-        if nl <= MAX_LABELLED {
-            painter.text(
-                p,
-                egui::Align2::CENTER_CENTER,
-                &scenario.leaders[l].name,
-                font.clone(),
-                Color32::WHITE,
-            );
-        }
-    }
-    for (i, &p) in fp.iter().enumerate() {
-        let n = Node::Follower(i);
-        painter.circle_filled(p, r_node, theme::follower(i));
-        if ed.unreachable.contains(&i) {
-            painter.circle_stroke(p, r_node + 2.0, Stroke::new(2.5, theme::BAD));
-        }
-        ring(n, p);
-        if nf <= MAX_LABELLED {
-            painter.text(
-                p,
-                egui::Align2::CENTER_CENTER,
-                &scenario.followers[i].name,
-                font.clone(),
-                Color32::WHITE,
-            );
-        }
-    }
-    if total_nodes <= MAX_NODE_WIDGETS {
-        let nodes = lp
-            .iter()
-            .enumerate()
-            .map(|(l, &p)| (Node::Leader(l), p, &scenario.leaders[l].name));
-        let nodes = nodes.chain(
-            fp.iter()
-                .enumerate()
-                .map(|(i, &p)| (Node::Follower(i), p, &scenario.followers[i].name)),
-        );
-        for (n, p, name) in nodes {
-            let resp = ui.interact(
-                Rect::from_center_size(p, Vec2::splat(2.0 * r_node + 6.0)),
-                ui.scope_id().with(("graph_node", name)),
-                Sense::click(),
-            );
-            resp.widget_info(|| {
-                egui::WidgetInfo::labeled(egui::Role::Button, true, format!("graph node {name}"))
-            });
-            if resp.clicked() {
-                clicked = Some(n);
-            }
-            resp.on_hover_text(name.as_str());
-        }
-    } else if bg.clicked()
-        && let Some(pos) = bg.interact_pointer_pos()
-    {
-        let near = |q: Pos2| (q - pos).length() <= r_node + 4.0;
-        clicked = lp
-            .iter()
-            .position(|&q| near(q))
-            .map(Node::Leader)
-            .or_else(|| fp.iter().position(|&q| near(q)).map(Node::Follower));
-    }
-    if let Some(n) = clicked {
-        // The graph above was drawn before this click: draw it again with the edit.
-        ui.ctx().request_repaint();
-        match ed.selected {
-            None => ed.selected = Some(n),
-            Some(s) if s == n => ed.selected = None,
-            Some(s) => {
-                changed = ed.toggle(run, s, n);
-                ed.selected = None;
-            }
-        }
-    }
-    if let Some(s) = ed.selected
-        && let Some(name) = TopologyEditor::node_name(&scenario, s)
-    {
-        ui.label(
-            RichText::new(format!(
-                "{name} selected: click another node to connect or disconnect it"
-            ))
-            .small(),
-        );
-    }
+/// An edit from the edge list's buttons.
+enum EdgeAction {
+    Direction(usize, bool),
+    Reverse(usize),
+    Channel(Option<usize>),
+}
 
-    changed
+/// L_B's spectrum (complex for a directed graph) and what Theorem 1 covers.
+fn spectrum_ui(ui: &mut egui::Ui, check: Option<&CheckReport>, dark: bool) {
+    let Some(c) = check.filter(|c| !c.lb_eigenvalues_complex.is_empty()) else {
+        ui.label(
+            RichText::new("L_B eigenvalues skipped for large networks (more than 2,000 followers)")
+                .weak(),
+        );
+        return;
+    };
+    let ev = &c.lb_eigenvalues_complex;
+    let shown: Vec<String> = ev
+        .iter()
+        .take(24)
+        .map(|&[re, im]| match im {
+            0.0 => format!("{re:.4}"),
+            im if im < 0.0 => format!("{re:.4} − {:.4}i", -im),
+            im => format!("{re:.4} + {im:.4}i"),
+        })
+        .collect();
+    let more = if ev.len() > 24 {
+        format!(" … ({} in all)", ev.len())
+    } else {
+        String::new()
+    };
+    ui.label(format!("λ(L_B) = {}{more}", shown.join(", ")));
+    let min = c.lb_min_real_part.unwrap_or(f64::NAN);
+    let ok = min > 0.0;
+    let verdict = match (c.directed, ok) {
+        (false, true) => "L_B positive definite".to_owned(),
+        (false, false) => "L_B not positive definite".to_owned(),
+        (true, true) => format!("L_B not symmetric (directed); smallest real part {min:.4} > 0"),
+        (true, false) => format!("L_B not symmetric (directed); smallest real part {min:.4} ≤ 0"),
+    };
+    ui.colored_label(theme::verdict(Some(ok), dark), verdict);
+    let scope = if c.directed {
+        theme::verdict(None, dark)
+    } else {
+        theme::verdict(Some(true), dark)
+    };
+    ui.colored_label(scope, format!("Theorem 1: {}", c.theorem_scope))
+        .on_hover_text("The paper proves containment for undirected follower graphs; the sign term's robustness argument needs a symmetric L_B.");
 }
 
 #[cfg(test)]
