@@ -46,6 +46,33 @@ fn main() {
         60.0 / bare,
         bare / 0.15
     );
+    // The same run through delayed channels (50 ms on the ring: history, interpolation) and
+    // through lossy ones (10 % on every link: held messages), to price the channel path.
+    for (what, scenario) in [
+        (
+            "paper-delay (50 ms ring), step only",
+            presets::paper_delay(),
+        ),
+        ("paper, 10 % loss on every link, step only", {
+            let mut s = presets::paper();
+            s.network.loss_probability = 0.1;
+            s
+        }),
+    ] {
+        let wall = best_of(reps, || {
+            let mut sim = Simulation::new(&scenario).expect("valid");
+            time(|| {
+                for _ in 0..steps {
+                    sim.step().expect("does not diverge");
+                }
+            })
+        });
+        println!(
+            "| {what} | {wall:.3} | {:.0}× | {:.2}× |",
+            60.0 / wall,
+            wall / 0.15
+        );
+    }
     let full = best_of(reps, || {
         let mut run = Run::new(&paper, 256 << 20).expect("paper preset is valid");
         time(|| {

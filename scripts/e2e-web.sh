@@ -41,7 +41,7 @@ fi
 
 # --- native reference digests: the runs the wasm build must reproduce ------------------------------------------
 # Every preset over its full horizon, and a small AUV swarm over 5 s (the same set as tests/golden.rs).
-DIGEST_SPECS=(paper paper-double arms demo-2d swarm-auv-20@5)
+DIGEST_SPECS=(paper paper-double arms demo-2d paper-delay paper-directed swarm-auv-20@5)
 say "native run digests (cargo example digest, release, no GUI)"
 cargo build --release --no-default-features --example digest
 DIGEST_BIN="$TARGET_DIR/release/examples/digest"

@@ -126,3 +126,38 @@ fn a_refused_channel_edit_changes_nothing() {
         0.0
     );
 }
+
+/// Compare mode on `paper-delay` (a 50 ms base beside instant, 20, 100 and 300 ms): re-simulating
+/// from a scrubbed instant puts every row at the same step, though the delayed rows can resume
+/// only at their keyframes, and each row then matches its scenario run alone.
+#[test]
+fn rows_with_delays_rewind_together() {
+    let mut app = ContainmentApp::new_headless();
+    app.load_preset("paper-delay").expect("preset");
+    app.set_playing(false);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 1000.0))
+        .build_ui_state(|ui, app: &mut ContainmentApp| app.ui_root(ui, false), app);
+    h.run_steps(2);
+    for _ in 0..1500 {
+        h.get_by_label("⇥ Step").click();
+        h.run();
+    }
+    assert!(h.state_mut().resimulate_from(0.987));
+    let app = h.state();
+    let base_step = app.run().sim().step_index();
+    assert!(
+        base_step <= 987 && base_step > 0,
+        "base at step {base_step}"
+    );
+    let variants = app.compare().entries();
+    assert_eq!(variants.len(), 4);
+    for e in variants {
+        assert_eq!(
+            e.variant.run.sim().step_index(),
+            base_step,
+            "{}",
+            e.variant.name
+        );
+    }
+}

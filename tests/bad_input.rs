@@ -416,3 +416,84 @@ fn bad_water_and_actuator_inputs_exit_2() {
         &["current.velocity", "three numbers"],
     );
 }
+
+/// Bad network input (issue 9): negative or NaN delay, a probability outside [0, 1], a rate ≤ 0,
+/// reversed or overlapping down-intervals, a follower transmitting to a leader, and a reversed
+/// one-way edge that cuts a follower off: exit 2 with the field (or the follower) named.
+#[test]
+fn bad_network_inputs_exit_2() {
+    let delay = preset_text("paper-delay");
+    assert_invalid(
+        "delay-negative",
+        "toml",
+        &edit(&delay, "delay_secs = 0.05", "delay_secs = -0.05"),
+        &["network.delay_secs", "≥ 0"],
+    );
+    assert_invalid(
+        "delay-nan",
+        "toml",
+        &edit(&delay, "delay_secs = 0.05", "delay_secs = nan"),
+        &["network.delay_secs", "NaN"],
+    );
+    assert_invalid(
+        "loss-above-one",
+        "toml",
+        &edit(&delay, "loss_probability = 0.0", "loss_probability = 1.5"),
+        &["network.loss_probability", "[0, 1]"],
+    );
+    let directed = preset_text("paper-directed");
+    let first_edge = "from = \"F1\"\nto = \"F2\"\nweight = 1.0\ndirected = true";
+    assert_invalid(
+        "rate-zero",
+        "toml",
+        &edit(
+            &directed,
+            first_edge,
+            &format!("{first_edge}\nsample_rate_hz = 0.0"),
+        ),
+        &["edges[0].sample_rate_hz", "positive"],
+    );
+    assert_invalid(
+        "down-reversed",
+        "toml",
+        &edit(
+            &directed,
+            first_edge,
+            &format!("{first_edge}\ndown = [[20.0, 10.0]]"),
+        ),
+        &["edges[0].down[0]", "ends before it starts"],
+    );
+    assert_invalid(
+        "down-overlapping",
+        "toml",
+        &edit(
+            &directed,
+            first_edge,
+            &format!("{first_edge}\ndown = [[1.0, 5.0], [4.0, 6.0]]"),
+        ),
+        &[
+            "edges[0].down[1]",
+            "starts before the previous interval ends",
+        ],
+    );
+    assert_invalid(
+        "follower-to-leader",
+        "toml",
+        &edit(
+            &directed,
+            "from = \"L1\"\nto = \"F1\"",
+            "from = \"F1\"\nto = \"L1\"\ndirected = true",
+        ),
+        &["edges[5].directed", "leaders do not listen"],
+    );
+    assert_invalid(
+        "reversed-cuts-off",
+        "toml",
+        &edit(
+            &directed,
+            "from = \"F4\"\nto = \"F5\"",
+            "from = \"F5\"\nto = \"F4\"",
+        ),
+        &["Assumption 5", "F5"],
+    );
+}

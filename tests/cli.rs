@@ -88,6 +88,39 @@ fn run_writes_all_outputs() {
     }
 }
 
+/// `check --json` on a directed graph says so: complex eigenvalues, their smallest real part and
+/// Theorem 1's scope.
+#[test]
+fn check_json_carries_directedness() {
+    let st = bin()
+        .args(["check", "paper-directed", "--json"])
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    assert_eq!(v["directed"], true);
+    let ev = v["lb_eigenvalues_complex"].as_array().unwrap();
+    assert_eq!(ev.len(), 5);
+    assert!(ev.iter().any(|e| e[1].as_f64().unwrap().abs() > 0.5));
+    assert!(v["lb_min_real_part"].as_f64().unwrap() > 0.5);
+    assert!(
+        v["theorem_scope"]
+            .as_str()
+            .unwrap()
+            .contains("undirected follower graphs only")
+    );
+    let st = bin().args(["check", "paper", "--json"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+    assert_eq!(v["directed"], false);
+    assert!(
+        v["lb_eigenvalues_complex"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|e| e[1] == 0.0)
+    );
+}
+
 /// `check --json` reports validity, L_B's eigenvalues, W and the gain conditions; the paper's gains break (17).
 #[test]
 fn check_json_has_the_contract_fields() {

@@ -69,8 +69,20 @@ fn an_hour_of_the_paper_keeps_memory_bounded_once_the_history_is_full() {
     // The paper preset (5 AUVs, dt = 1 ms) with t_end = 3,600 s, stepped by the app's frame path
     // at maximum speed until t = 3,600 s. Peak live heap bytes after the recorder first filled
     // its budget stay within 1.1× + 64 KiB of the peak up to that moment: the history recycles
-    // its memory, and nothing else (plot buffers, checks, the stepper) accumulates.
-    let mut s = containment::sim::presets::get("paper").expect("preset");
+    // its memory, and nothing else (plot buffers, checks, the stepper) accumulates. Then the same
+    // for `paper-delay`: its 50 ms ring delay keeps a ring of 52 frames (every follower's q, q̇
+    // and message: 52 × 5 × 24 × 8 B = 49.9 kB) in the simulation and in every recorded
+    // snapshot, and the recorder keeps fewer samples so that they still fit its budget.
+    // Sequential, in one test: the allocator's counters are global.
+    for preset in ["paper", "paper-delay"] {
+        hour_of(preset);
+    }
+}
+
+fn hour_of(preset: &str) {
+    PEAK.store(LIVE.load(Ordering::Relaxed), Ordering::Relaxed);
+    println!("{preset}:");
+    let mut s = containment::sim::presets::get(preset).expect("preset");
     s.integration.t_end_secs = HOUR_SECS;
     let dt = s.integration.dt_secs;
     let mut app = ContainmentApp::from_scenario(s).expect("valid");

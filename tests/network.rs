@@ -475,3 +475,52 @@ fn live_channel_edits() {
     }
     assert_eq!(sim.scenario().network.delay_secs, 0.05);
 }
+
+/// A recorded run with delayed channels keeps its full sampling grid (the CSV's resolution does
+/// not depend on the channels), holds the channels' state only in keyframes, and a rewind lands on
+/// a keyframe at or before the asked instant and resumes exactly.
+#[test]
+fn recorded_runs_keep_channels_at_keyframes_and_rewind_exactly() {
+    let mut s = presets::paper_delay();
+    s.integration.t_end_secs = 3.0;
+    let mut straight = Run::new(&s, 1 << 30).unwrap();
+    straight.run_to(3.0, |_| {}).unwrap();
+    let samples = straight.recorder().samples();
+    assert_eq!(samples.len(), 301, "one sample per 10 ms");
+    let keyframes: Vec<f64> = samples
+        .iter()
+        .filter(|x| x.snapshot.network.is_some())
+        .map(|x| x.t_secs)
+        .collect();
+    assert!(
+        keyframes.len() >= 4 && keyframes.len() < samples.len() / 4,
+        "{} keyframes",
+        keyframes.len()
+    );
+    let kept: usize = samples
+        .iter()
+        .filter_map(|x| x.snapshot.network.as_ref())
+        .map(|n| n.bytes())
+        .sum();
+    let per_sample = containment::sim::recorder::Recorder::sample_bytes(5, 4, 6);
+    let ring = straight.sim().channel_state_bytes();
+    // At most 4× the samples' own size, plus the keyframe at t = 0.
+    assert!(
+        kept <= 4 * samples.len() * per_sample + ring,
+        "channel state {kept} B for {} samples",
+        samples.len()
+    );
+    let end = state_digest(straight.sim().state());
+
+    let mut run = Run::new(&s, 1 << 30).unwrap();
+    run.run_to(3.0, |_| {}).unwrap();
+    assert!(run.rewind_to(1.234));
+    let t = run.sim().time_secs();
+    assert!(
+        t <= 1.234 && keyframes.iter().any(|&k| (k - t).abs() < 1e-9),
+        "landed at {t}"
+    );
+    run.run_to(3.0, |_| {}).unwrap();
+    assert_eq!(state_digest(run.sim().state()), end);
+    assert_eq!(run.recorder().samples().len(), 301);
+}

@@ -103,6 +103,15 @@ fn rows_are_the_runs_of_run_with_their_values() {
         })
         .count();
     assert_eq!(maps, containment::sweep::METRICS.len());
+    // A line figure per metric for the numeric axis α1 (not for seed): each finite run is a dot.
+    let line = std::fs::read_to_string(out.join("line_final_e1_norm__controller_gains_alpha1.svg"))
+        .unwrap();
+    assert_eq!(
+        line.matches("<circle").count(),
+        12 + 1,
+        "12 runs and the legend's dot"
+    );
+    assert!(!out.join("line_final_e1_norm__seed.svg").exists());
 }
 
 #[test]

@@ -344,10 +344,21 @@ impl ContainmentApp {
     /// current gains and topology, every Compare-mode variant too (the "↺ Re-simulate from here"
     /// button). False if there is no such instant.
     pub fn resimulate_from(&mut self, t_secs: f64) -> bool {
-        if !self.run.rewind_to(t_secs) {
-            return false;
+        // Runs with delayed channels resume only at keyframes (every power-of-two number of
+        // samples): go back to the earliest instant any row lands on until all rows agree, which
+        // the powers of two make happen within a few rounds.
+        let mut target = t_secs;
+        for _ in 0..16 {
+            if !self.run.rewind_to(target) {
+                return false;
+            }
+            let base_t = self.run.sim().time_secs();
+            let earliest = self.compare.rewound(&mut self.run, base_t);
+            if earliest >= base_t {
+                break;
+            }
+            target = earliest;
         }
-        self.compare.rewound(&mut self.run, t_secs);
         self.stopped = None;
         // Later instants will be recorded again with other values.
         self.plot_cache.clear();

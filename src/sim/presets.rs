@@ -226,16 +226,21 @@ pub fn paper_delay() -> Scenario {
     for e in s.edges.iter_mut().filter(|e| e.from.starts_with('L')) {
         e.delay_secs = Some(0.0);
     }
-    let variant = |name: &str, d: f64| VariantSpec {
+    // "50 ms" is the scenario itself (no edits): the app's Compare mode names its base row after
+    // it and runs the other four beside it.
+    let variant = |name: &str, d: Option<f64>| VariantSpec {
         name: name.into(),
-        set: vec![format!("network.delay_secs={d}")],
+        set: d
+            .map(|d| format!("network.delay_secs={d}"))
+            .into_iter()
+            .collect(),
     };
     s.variants = vec![
-        variant("instant", 0.0),
-        variant("20 ms", 0.02),
-        variant("50 ms", 0.05),
-        variant("100 ms", 0.1),
-        variant("300 ms", 0.3),
+        variant("instant", Some(0.0)),
+        variant("20 ms", Some(0.02)),
+        variant("50 ms", None),
+        variant("100 ms", Some(0.1)),
+        variant("300 ms", Some(0.3)),
     ];
     s
 }

@@ -3,11 +3,17 @@
 
 use super::metrics::Sample;
 
+/// What the channels' state kept at keyframes may cost, as a multiple of the samples' own size.
+const KEYFRAME_COST: usize = 4;
+
 /// Bounded-memory recording of a run.
 #[derive(Clone, Debug)]
 pub struct Recorder {
     samples: Vec<Sample>,
     capacity: usize,
+    /// The byte budget and the estimated size of a sample without channel state (`None`: a
+    /// count-only recorder).
+    budget: Option<(usize, usize)>,
     /// Record every `stride`-th offered sample.
     stride: u64,
     offered: u64,
@@ -19,6 +25,7 @@ impl Recorder {
         Self {
             samples: Vec::new(),
             capacity: capacity.max(4),
+            budget: None,
             stride: 1,
             offered: 0,
         }
@@ -31,7 +38,41 @@ impl Recorder {
         num_leaders: usize,
         dim: usize,
     ) -> Self {
-        Self::new(budget_bytes / Self::sample_bytes(num_followers, num_leaders, dim).max(1))
+        let each = Self::sample_bytes(num_followers, num_leaders, dim).max(1);
+        Self {
+            budget: Some((budget_bytes, each)),
+            ..Self::new(budget_bytes / each)
+        }
+    }
+
+    /// Every how many offered samples one keeps the channels' state (`channel_bytes` of it) in
+    /// its snapshot: the power of two at or above `channel_bytes` / (4 × the size of a sample), so
+    /// that the channel state costs at most about 4× the samples, whatever the delay (the
+    /// recorder then keeps fewer samples: see [`Self::capacity_for`]). 1 for instant channels
+    /// (nothing to keep). Powers of two nest, so runs recording on one grid share keyframes.
+    pub fn keyframe_every(&self, channel_bytes: usize) -> u64 {
+        let each = self.budget.map_or(1, |(_, each)| each.max(1));
+        (channel_bytes.div_ceil(KEYFRAME_COST * each).max(1) as u64).next_power_of_two()
+    }
+
+    /// Whether the next offered sample is a keyframe for channels of `channel_bytes`: one kept
+    /// sample in `keyframe_every` (decimation thins the keyframes with the samples, so their share
+    /// and their memory stay the same).
+    pub fn next_is_keyframe(&self, channel_bytes: usize) -> bool {
+        self.offered
+            .is_multiple_of(self.stride * self.keyframe_every(channel_bytes))
+    }
+
+    /// The most samples that fit the budget with channels of `channel_bytes` kept at keyframes:
+    /// `capacity` for instant channels, down to about a fifth of it otherwise.
+    fn capacity_for(&self, channel_bytes: usize) -> usize {
+        match self.budget {
+            Some((budget, each)) if channel_bytes > 0 => {
+                let per_sample = each + channel_bytes / self.keyframe_every(channel_bytes) as usize;
+                (budget / per_sample).clamp(4, self.capacity)
+            }
+            _ => self.capacity,
+        }
     }
 
     /// Approximate heap size of one sample [bytes].
@@ -45,11 +86,13 @@ impl Recorder {
         self.offered.is_multiple_of(self.stride)
     }
 
-    /// Offer a sample; it is kept if it falls on the current stride.
-    pub fn offer(&mut self, s: Sample) {
+    /// Offer a sample; it is kept if it falls on the current stride. `channel_bytes`: what a
+    /// keyframe's channel state costs now (see [`Self::keyframe_every`]).
+    pub fn offer(&mut self, s: Sample, channel_bytes: usize) {
         if self.wants_next() {
-            if self.samples.len() >= self.capacity {
-                self.decimate();
+            let capacity = self.capacity_for(channel_bytes);
+            while self.samples.len() >= capacity {
+                self.decimate(self.keyframe_every(channel_bytes));
             }
             // After decimation the stride doubled; keep this one only if it is on the new grid.
             if self.offered.is_multiple_of(self.stride) {
@@ -64,13 +107,22 @@ impl Recorder {
         self.offered += 1;
     }
 
-    fn decimate(&mut self) {
+    /// Drop every other sample and double the stride; of the samples left, every
+    /// `keyframe_every`-th keeps its channel state (sample j was offered at j × stride).
+    fn decimate(&mut self, keyframe_every: u64) {
         let mut k = 0;
         self.samples.retain(|_| {
             k += 1;
             (k - 1) % 2 == 0
         });
         self.stride *= 2;
+        if keyframe_every > 1 {
+            for (j, s) in self.samples.iter_mut().enumerate() {
+                if !(j as u64).is_multiple_of(keyframe_every) {
+                    s.snapshot.network = None;
+                }
+            }
+        }
     }
 
     /// The samples kept, in time order.

@@ -138,7 +138,12 @@ impl Run {
     /// Sample the current instant; a sample with a non-finite value is not recorded but reported
     /// as a divergence (the state can be finite while e1, τ or a hull distance overflows).
     fn measure(&mut self) -> Result<(), SimError> {
-        let s = metrics::sample(&mut self.sim, &mut self.ws);
+        let mut s = metrics::sample(&mut self.sim, &mut self.ws);
+        // Delayed or gated channels: their state (tens of kB) is kept only in keyframes.
+        let channel_bytes = self.sim.channel_state_bytes();
+        if !self.recorder.next_is_keyframe(channel_bytes) {
+            s.snapshot.network = None;
+        }
         if let Some((i, what)) = first_non_finite(&s) {
             return Err(SimError::Diverged {
                 t_secs: s.t_secs,
@@ -160,7 +165,7 @@ impl Run {
             *m = m.max(*f);
         }
         self.actuation.observe(&s);
-        self.recorder.offer(s.clone());
+        self.recorder.offer(s.clone(), channel_bytes);
         self.latest = Some(s);
         Ok(())
     }
@@ -196,14 +201,16 @@ impl Run {
     }
 
     /// Go back to a recorded instant: the state is restored, later history is dropped, and the
-    /// run continues from there with the gains and topology in use now.
+    /// run continues from there with the gains and topology in use now. With delayed or gated
+    /// channels only keyframes (see [`Recorder::keyframe_every`]) hold what is in flight, so the
+    /// run goes back to the last keyframe at or before `t_secs`.
     pub fn rewind_to(&mut self, t_secs: f64) -> bool {
         let Some(s) = self
             .recorder
             .samples()
             .iter()
             .rev()
-            .find(|s| s.t_secs <= t_secs)
+            .find(|s| s.t_secs <= t_secs && self.sim.can_restore(&s.snapshot))
             .cloned()
         else {
             return false;

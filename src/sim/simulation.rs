@@ -79,8 +79,9 @@ pub struct Snapshot {
     pub x: Vec<f64>,
     /// The disturbance generator's state after the last step.
     pub rng: DisturbanceRng,
-    /// What the channels hold: the delay history and held messages (empty for instant channels).
-    pub network: NetState,
+    /// What the channels hold: the delay history and held messages (empty for instant channels;
+    /// `None`: not kept, so a run with non-instant channels cannot resume exactly from here).
+    pub network: Option<NetState>,
 }
 
 /// The parts of the system that stay fixed during a step.
@@ -600,14 +601,14 @@ impl Simulation {
             step_index: self.step_index,
             x: self.x.clone(),
             rng: self.disturbance.rng().clone(),
-            network: self.net.clone(),
+            network: Some(self.net.clone()),
         }
     }
 
     /// Return to a snapshot taken from this simulation (laws and topology stay as they are now).
     /// A snapshot of another state layout is refused.
     pub fn restore(&mut self, snap: &Snapshot) -> bool {
-        if snap.x.len() != self.x.len() {
+        if !self.can_restore(snap) {
             return false;
         }
         self.x.copy_from_slice(&snap.x);
@@ -615,15 +616,25 @@ impl Simulation {
         self.disturbance.set_rng(snap.rng.clone());
         self.apply_schedule();
         // A snapshot taken under other channels (an edit since) restarts them from here.
-        if self.sys.channels.is_some() {
-            if snap.network.same_layout(&self.net) {
-                self.net = snap.network.clone();
+        if let Some(net) = snap
+            .network
+            .as_ref()
+            .filter(|_| self.sys.channels.is_some())
+        {
+            if net.same_layout(&self.net) {
+                self.net = net.clone();
             } else {
                 self.evaluate_instant();
                 self.start_channels(None);
             }
         }
         true
+    }
+
+    /// Whether [`Self::restore`] would take `snap`: the same state layout, and the channels'
+    /// contents kept in it unless every channel is instant.
+    pub fn can_restore(&self, snap: &Snapshot) -> bool {
+        snap.x.len() == self.x.len() && (snap.network.is_some() || self.sys.channels.is_none())
     }
 
     /// Replace the law of one follower (`Some(i)`) or of all followers (`None`: sets the default
@@ -771,9 +782,14 @@ impl Simulation {
         Ok(r)
     }
 
-    /// Bytes the channels hold now (the delay history; 0 for instant channels).
+    /// Bytes the channels' delay history holds now (0 for instant channels).
     pub fn channel_bytes(&self) -> usize {
         self.net.history_bytes()
+    }
+
+    /// Bytes a snapshot of the channels costs (history and held messages; 0 for instant channels).
+    pub fn channel_state_bytes(&self) -> usize {
+        self.net.bytes()
     }
 }
 

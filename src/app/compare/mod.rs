@@ -241,14 +241,19 @@ impl CompareMode {
     }
 
     /// After the base went back to `t_secs` (re-simulate from here): every variant goes back too.
-    pub fn rewound(&mut self, base: &mut Run, t_secs: f64) {
+    /// Returns the earliest instant a variant went back to (a variant with delayed channels can
+    /// only resume at its keyframes, so it may land before `t_secs`).
+    pub fn rewound(&mut self, base: &mut Run, t_secs: f64) -> f64 {
         let t_end = base.sim().scenario().integration.t_end_secs;
         if let Some(tr) = self.base.as_mut() {
             tr.rewound(base, t_end);
         }
+        let mut earliest = t_secs;
         for e in &mut self.entries {
             e.variant.rewind_to(t_secs);
+            earliest = earliest.min(e.variant.run.sim().time_secs());
         }
+        earliest
     }
 
     /// The rows of the comparison table: the base first, then each variant.

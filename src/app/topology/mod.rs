@@ -391,7 +391,7 @@ pub fn topology_ui(
                 .show(ui, |ui| {
                     egui::Grid::new("edge_grid")
                         .striped(true)
-                        .num_columns(5)
+                        .num_columns(6)
                         .show(ui, |ui| {
                             for (k, e) in ed.pending.iter().enumerate().take(MAX_EDGE_ROWS) {
                                 let leader_edge =
@@ -420,6 +420,7 @@ pub fn topology_ui(
                                 }
                                 if leader_edge {
                                     ui.label("");
+                                    ui.label("");
                                 } else {
                                     let (text, tip) = if e.directed {
                                         (
@@ -440,15 +441,16 @@ pub fn topology_ui(
                                     {
                                         edge_action = Some(EdgeAction::Direction(k, !e.directed));
                                     }
-                                    if e.directed
-                                        && ui
-                                            .small_button("⇆")
-                                            .accessible_name(format!(
-                                                "reverse {} {arrow} {}",
-                                                e.from, e.to
-                                            ))
-                                            .on_hover_text("reverse the direction")
-                                            .clicked()
+                                    if !e.directed {
+                                        ui.label("");
+                                    } else if ui
+                                        .small_button("⇆")
+                                        .accessible_name(format!(
+                                            "reverse {} {arrow} {}",
+                                            e.from, e.to
+                                        ))
+                                        .on_hover_text("reverse the direction")
+                                        .clicked()
                                     {
                                         edge_action = Some(EdgeAction::Reverse(k));
                                     }

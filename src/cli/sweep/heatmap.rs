@@ -17,7 +17,7 @@ fn viridis(t: f64) -> RGBColor {
 }
 
 /// A file-name-safe form of a field path.
-fn slug(s: &str) -> String {
+pub(super) fn slug(s: &str) -> String {
     s.chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
         .collect::<String>()

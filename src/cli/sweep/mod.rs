@@ -5,6 +5,7 @@
 //! N-th run; `containment sweep merge DIR... --out DIR` joins shards.
 
 mod heatmap;
+mod lines;
 
 use super::{CliError, invalid, load_scenario};
 use crate::sweep::{self, Mode, Plan, Row, SweepSpec, header};
@@ -320,6 +321,14 @@ fn finish(out: &Path, meta: &Meta) -> anyhow::Result<()> {
         let written = heatmap::write_all(out, meta, &rows)?;
         if !written.is_empty() {
             eprintln!("sweep: {} heatmap(s) in {}", written.len(), out.display());
+        }
+        let written = lines::write_all(out, meta, &rows)?;
+        if !written.is_empty() {
+            eprintln!(
+                "sweep: {} line figure(s) in {}",
+                written.len(),
+                out.display()
+            );
         }
     }
     Ok(())

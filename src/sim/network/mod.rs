@@ -236,6 +236,12 @@ impl NetState {
         self.history.bytes()
     }
 
+    /// Bytes held in all (history and held messages): what a snapshot of it costs.
+    pub fn bytes(&self) -> usize {
+        self.history.bytes()
+            + (self.held_follower.len() + self.held_leader.len()) * std::mem::size_of::<f64>()
+    }
+
     /// Frames the delay history keeps.
     pub fn history_window(&self) -> usize {
         self.history.window()
