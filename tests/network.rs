@@ -524,3 +524,37 @@ fn recorded_runs_keep_channels_at_keyframes_and_rewind_exactly() {
     assert_eq!(state_digest(run.sim().state()), end);
     assert_eq!(run.recorder().samples().len(), 301);
 }
+
+/// Before t = d every receiver uses its senders' initial values: at t = 0.25 s with a 0.5 s delay
+/// on every link, e1 of each follower is Σ a_ij (q_i(t) − q_j(0)) + Σ a_il (q_i(t) − q_l(0)),
+/// computed here from the scenario's initial values.
+#[test]
+fn before_the_delay_the_receivers_use_initial_values() {
+    let s = with(&presets::demo_2d(), &["network.delay_secs=0.5"]);
+    let mut sim = Simulation::new(&s).unwrap();
+    let (m, nf) = (sim.dim(), sim.num_followers());
+    let q0: Vec<f64> = s.followers.iter().flat_map(|f| f.q0.clone()).collect();
+    let (leaders0, _) = sim.leader_states(0.0);
+    for _ in 0..250 {
+        sim.step().unwrap();
+    }
+    let t = sim.topology().clone();
+    let q: Vec<f64> = (0..nf).flat_map(|i| sim.follower_q(i).to_vec()).collect();
+    let e1 = sim.controller_signals().e1.clone();
+    for i in 0..nf {
+        for k in 0..m {
+            let mut want = 0.0;
+            for &(j, w) in t.follower_neighbors(i) {
+                want += w * (q[i * m + k] - q0[j * m + k]);
+            }
+            for &(l, w) in t.leader_neighbors(i) {
+                want += w * (q[i * m + k] - leaders0[l * m + k]);
+            }
+            assert!(
+                (e1[i * m + k] - want).abs() < 1e-12,
+                "follower {i}, coordinate {k}: {} vs {want}",
+                e1[i * m + k]
+            );
+        }
+    }
+}

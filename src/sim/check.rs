@@ -180,5 +180,14 @@ fn assumptions(s: &Scenario, c: &validate::Compiled) -> Vec<AssumptionCheck> {
             holds: Some(true),
             detail: format!("every follower has a directed path from a leader ({} follower component(s))", c.topology.follower_components().len()),
         },
+        AssumptionCheck {
+            name: "Undirected follower graph (Theorem 1)".into(),
+            holds: Some(!c.topology.is_directed()),
+            detail: if c.topology.is_directed() {
+                "the follower graph has one-way edges: Theorem 1 is proved for undirected follower graphs only (its analysis needs L_B positive definite), so its guarantee is not claimed here".into()
+            } else {
+                "the follower graph is undirected, as Theorem 1 requires".into()
+            },
+        },
     ]
 }

@@ -159,14 +159,14 @@ pub fn evaluate(
 // registers; the arithmetic and its order are the same for every m and every split of the
 // followers into ranges, so a run's bits do not depend on how (or whether) it is parallelised.
 macro_rules! by_dim {
-    ($dim:expr, $f:ident::<M>($($arg:expr),*)) => {
+    ($dim:expr, $f:ident::<M, $ch:literal>($($arg:expr),*)) => {
         match $dim {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
+            1 => $f::<1, $ch>($($arg),*),
+            2 => $f::<2, $ch>($($arg),*),
+            3 => $f::<3, $ch>($($arg),*),
+            4 => $f::<4, $ch>($($arg),*),
+            5 => $f::<5, $ch>($($arg),*),
+            6 => $f::<6, $ch>($($arg),*),
             _ => {}
         }
     };
@@ -182,10 +182,19 @@ pub fn messages(
     stride: usize,
     out: MessagesMut<'_>,
 ) {
-    by_dim!(
-        x.dim,
-        messages_fixed::<M>(topology, laws, x, range, stride, out)
-    );
+    // Instant channels (every preset's default) get a loop of their own, the channel branch
+    // compiled out of it.
+    if x.received.is_some() {
+        by_dim!(
+            x.dim,
+            messages_fixed::<M, true>(topology, laws, x, range, stride, out)
+        );
+    } else {
+        by_dim!(
+            x.dim,
+            messages_fixed::<M, false>(topology, laws, x, range, stride, out)
+        );
+    }
 }
 
 /// Round 2 for the followers in `range`: τ_i and ż_i from own and follower neighbours' messages.
@@ -197,7 +206,17 @@ pub fn inputs(
     range: Range<usize>,
     out: InputsMut<'_>,
 ) {
-    by_dim!(x.dim, inputs_fixed::<M>(topology, laws, x, r1, range, out));
+    if r1.received.is_some() {
+        by_dim!(
+            x.dim,
+            inputs_fixed::<M, true>(topology, laws, x, r1, range, out)
+        );
+    } else {
+        by_dim!(
+            x.dim,
+            inputs_fixed::<M, false>(topology, laws, x, r1, range, out)
+        );
+    }
 }
 
 #[inline(always)]
@@ -261,7 +280,7 @@ fn errors_from<const M: usize>(
     Errors { e1, e1_dot: e1d }
 }
 
-fn messages_fixed<const M: usize>(
+fn messages_fixed<const M: usize, const CHANNELS: bool>(
     topology: &Topology,
     laws: &[Law],
     x: &NetworkState<'_>,
@@ -272,7 +291,17 @@ fn messages_fixed<const M: usize>(
     let i0 = range.start;
     for i in range {
         let Some(law) = laws.get(i) else { break };
-        let e = errors::<M>(topology, x, i);
+        let e = if CHANNELS {
+            errors::<M>(topology, x, i)
+        } else {
+            errors_from::<M>(
+                topology,
+                x,
+                i,
+                |_, j| (agent::<M>(x.q, j), agent::<M>(x.qd, j)),
+                |_, l| (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l)),
+            )
+        };
         let local = i - i0;
         put(out.e1, local, &e.e1);
         put(out.e1_dot, local, &e.e1_dot);
@@ -282,7 +311,7 @@ fn messages_fixed<const M: usize>(
     }
 }
 
-fn inputs_fixed<const M: usize>(
+fn inputs_fixed<const M: usize, const CHANNELS: bool>(
     topology: &Topology,
     laws: &[Law],
     x: &NetworkState<'_>,
@@ -305,7 +334,7 @@ fn inputs_fixed<const M: usize>(
             messages: r1.messages,
             stride,
             b: b.get(i).copied().unwrap_or(0.0),
-            received: r1.received.map(|r| {
+            received: r1.received.filter(|_| CHANNELS).map(|r| {
                 let (a, n) = (
                     topology.follower_arc_start(i),
                     topology.follower_neighbors(i).len(),

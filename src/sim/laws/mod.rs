@@ -56,17 +56,23 @@ impl<'a> Inbox<'a> {
             .unwrap_or(&[])
     }
 
-    /// `(a_ij, message)` for each follower neighbour j, as follower i receives it.
+    /// Call `f(a_ij, message)` for each follower neighbour j in order, with the message as
+    /// follower i receives it (the instant/channel choice made once, outside the loop).
     #[inline(always)]
-    pub fn heard(&self) -> impl Iterator<Item = (f64, &'a [f64])> + '_ {
+    pub fn for_each_heard(&self, mut f: impl FnMut(f64, &'a [f64])) {
         let s = self.stride;
-        self.neighbours
-            .iter()
-            .enumerate()
-            .map(move |(k, &(j, w))| match self.received {
-                None => (w, self.message(j)),
-                Some(r) => (w, r.get(k * s..(k + 1) * s).unwrap_or(&[])),
-            })
+        match self.received {
+            None => {
+                for &(j, w) in self.neighbours {
+                    f(w, self.message(j));
+                }
+            }
+            Some(r) => {
+                for (k, &(_, w)) in self.neighbours.iter().enumerate() {
+                    f(w, r.get(k * s..(k + 1) * s).unwrap_or(&[]));
+                }
+            }
+        }
     }
 }
 

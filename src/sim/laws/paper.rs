@@ -215,13 +215,13 @@ impl ControlLaw for PaperLaw {
             tau[k] = -bi * si[k] + nui[k];
             nud[k] = -bi * pi[k];
         }
-        for (w, msg) in inbox.heard() {
+        inbox.for_each_heard(|w, msg| {
             let (sj, pj) = (head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[])));
             for k in 0..M {
                 tau[k] += w * (sj[k] - si[k]);
                 nud[k] += w * (pj[k] - pi[k]);
             }
-        }
+        });
         if let Some(out) = z_dot.get_mut(..M) {
             out.copy_from_slice(&nud);
         }

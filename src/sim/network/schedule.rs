@@ -3,20 +3,30 @@
 //! four stages.
 
 /// Each edge's down intervals (ascending, disjoint; validated).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Schedule {
     down: Vec<Vec<[f64; 2]>>,
+    /// No edge ever goes down (checked every step, so kept).
+    empty: bool,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Self::new(Vec::new())
+    }
 }
 
 impl Schedule {
     /// From each edge's intervals (index = scenario edge).
     pub fn new(down: Vec<Vec<[f64; 2]>>) -> Self {
-        Self { down }
+        let empty = down.iter().all(Vec::is_empty);
+        Self { down, empty }
     }
 
     /// Whether no edge ever goes down.
+    #[inline]
     pub fn is_empty(&self) -> bool {
-        self.down.iter().all(Vec::is_empty)
+        self.empty
     }
 
     /// Whether edge `edge` is down at time `t`.
