@@ -558,3 +558,22 @@ fn before_the_delay_the_receivers_use_initial_values() {
         }
     }
 }
+
+/// A gain edit with the same message layout leaves what is in flight alone: the channels' state
+/// (history and held messages) is the same before and after `set_law`.
+#[test]
+fn a_gain_edit_keeps_the_channels_state() {
+    let s = with(
+        &presets::paper(),
+        &["network.delay_secs=0.02", "edges[0].loss_probability=0.4"],
+    );
+    let mut sim = Simulation::new(&s).unwrap();
+    for _ in 0..500 {
+        sim.step().unwrap();
+    }
+    let before = sim.snapshot().network;
+    let mut law = s.controller.clone();
+    law.paper_gains_mut().unwrap().alpha1 = 0.7;
+    sim.set_law(None, law).unwrap();
+    assert_eq!(sim.snapshot().network, before);
+}

@@ -189,29 +189,33 @@ impl Topology {
 
     /// Follower arcs in row order (receiver, then sender): arc `k` is entry `k` of the rows.
     pub fn follower_arcs(&self) -> Vec<Arc> {
-        (0..self.num_followers)
-            .flat_map(|i| {
-                let r = self.follower_offsets[i]..self.follower_offsets[i + 1];
-                r.map(move |k| Arc {
-                    sender: self.follower_adj[k].0,
-                    receiver: i,
-                    weight: self.follower_adj[k].1,
-                    edge: self.follower_arc_edge[k],
-                })
-            })
-            .collect()
+        Self::arcs(
+            &self.follower_offsets,
+            &self.follower_adj,
+            &self.follower_arc_edge,
+        )
     }
 
     /// Leader arcs in row order (receiver, then leader).
     pub fn leader_arcs(&self) -> Vec<Arc> {
-        (0..self.num_followers)
-            .flat_map(|i| {
-                let r = self.leader_offsets[i]..self.leader_offsets[i + 1];
-                r.map(move |k| Arc {
-                    sender: self.leader_adj[k].0,
+        Self::arcs(
+            &self.leader_offsets,
+            &self.leader_adj,
+            &self.leader_arc_edge,
+        )
+    }
+
+    /// The arcs of compressed rows, row by row.
+    fn arcs(offsets: &[usize], adj: &[(usize, f64)], edges: &[usize]) -> Vec<Arc> {
+        offsets
+            .windows(2)
+            .enumerate()
+            .flat_map(|(i, w)| {
+                (w[0]..w[1]).map(move |k| Arc {
+                    sender: adj[k].0,
                     receiver: i,
-                    weight: self.leader_adj[k].1,
-                    edge: self.leader_arc_edge[k],
+                    weight: adj[k].1,
+                    edge: edges[k],
                 })
             })
             .collect()

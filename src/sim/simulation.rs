@@ -410,21 +410,18 @@ impl Simulation {
             commit: false,
         };
         let t = self.time_secs();
-        let mut net = std::mem::take(&mut self.net);
-        let plant_dx = &mut vec![0.0; self.x.len()];
-        let dist = &self.disturbance;
-        // The right-hand side's own code path (its ż and q̈ are discarded); a model error here
-        // only means the plant cannot be evaluated, and the signals are still the controller's.
+        // The right-hand side's own code path; its ż and q̈ go to `x_stage`, which the next step
+        // overwrites before reading. A model error here only means the plant cannot be
+        // evaluated; the signals are still the controller's.
         let _ = rhs(
             &self.sys,
-            dist,
+            &self.disturbance,
             t,
             &self.x,
-            plant_dx,
+            &mut self.x_stage,
             &mut self.scratch,
-            Some((&mut net, stage)),
+            Some((&mut self.net, stage)),
         );
-        self.net = net;
     }
 
     /// Both rounds at the current state with instant channels.
@@ -713,7 +710,7 @@ impl Simulation {
     /// flight (the history's frames; receivers hold the current live values).
     fn recompile_channels(&mut self) {
         let m = self.sys.dim;
-        self.sys.channels = Channels::compile(
+        let channels = Channels::compile(
             &self.sys.base_topology,
             &self.sys.channel_specs,
             self.dt,
@@ -721,7 +718,13 @@ impl Simulation {
             m,
             controller::message_stride(&self.sys.laws, m),
         );
+        let unchanged = channels == self.sys.channels;
+        self.sys.channels = channels;
         self.scratch = Scratch::new(&self.sys);
+        if unchanged {
+            // A gain or law edit with the same message layout: everything in flight stays as is.
+            return;
+        }
         let previous = std::mem::take(&mut self.net);
         self.evaluate_instant();
         self.start_channels(Some(&previous));

@@ -7,6 +7,7 @@
 use super::{MAX_LABELLED, MAX_NODE_WIDGETS, Node, TopologyEditor};
 use crate::app::theme;
 use crate::sim::Run;
+use crate::sim::network::NetworkSpec;
 use crate::sim::scenario::{EdgeSpec, Scenario};
 use crate::sim::validate;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
@@ -58,9 +59,9 @@ pub fn layout(rect: Rect, s: &Scenario, edges: &[EdgeSpec]) -> (Vec<Pos2>, Vec<P
     (lp, fp)
 }
 
-/// Whether an edge's channel is anything but instant and always up.
-pub fn impaired(s: &Scenario, e: &EdgeSpec) -> bool {
-    !s.network.for_edge(e).is_instant() || !e.down.is_empty()
+/// Whether an edge's channel (under the defaults `network`) is anything but instant and always up.
+pub fn impaired(network: &NetworkSpec, e: &EdgeSpec) -> bool {
+    !network.for_edge(e).is_instant() || !e.down.is_empty()
 }
 
 /// Draws an arrowhead ending `gap` before `head`, pointing from `tail`.
@@ -112,15 +113,13 @@ pub fn graph_view(
     } else {
         (600.0 / nf as f32).clamp(1.5, 6.0)
     };
-    let mut with_network = scenario.clone();
-    with_network.network = ed.pending_network.clone();
     for (k, e) in ed.pending.iter().enumerate() {
         let (Some(a), Some(b)) = (pos_of(&e.from), pos_of(&e.to)) else {
             continue;
         };
         let from_leader = names.get(&e.from).is_some_and(|n| n.0);
         let leader_edge = from_leader || names.get(&e.to).is_some_and(|n| n.0);
-        let channel = with_network.network.for_edge(e);
+        let channel = ed.pending_network.for_edge(e);
         let mut colour = if leader_edge {
             theme::LEADER
         } else {
@@ -133,7 +132,7 @@ pub fn graph_view(
             width += 2.0;
         }
         let stroke = Stroke::new(width, colour);
-        if impaired(&with_network, e) {
+        if impaired(&ed.pending_network, e) {
             painter.extend(egui::Shape::dashed_line(&[a, b], stroke, 6.0, 4.0));
         } else {
             painter.line_segment([a, b], stroke);
