@@ -161,3 +161,55 @@ fn rows_with_delays_rewind_together() {
         );
     }
 }
+
+/// Down intervals typed for one edge switch it off over them; a text that is not a list of pairs,
+/// or reversed intervals, are refused with the field named, the text kept and the run unchanged.
+#[test]
+fn down_intervals_typed_for_an_edge() {
+    let mut h = topology_tab("paper", 10);
+    h.get_by_label("channel F1 – F2").click();
+    h.run_steps(2);
+    let field = |h: &Harness<'static, ContainmentApp>| {
+        h.get_by_role_and_label(egui::Role::TextInput, "down intervals")
+            .value()
+            .unwrap_or_default()
+    };
+    h.get_by_role_and_label(egui::Role::TextInput, "down intervals")
+        .set_text_value_accesskit("[[0.05, 0.2]]");
+    h.run_steps(2);
+    h.get_by_label("Apply").click();
+    h.run_steps(2);
+    assert_eq!(
+        h.state().run().sim().scenario().edges[0].down,
+        vec![[0.05, 0.2]]
+    );
+    for _ in 0..100 {
+        h.state_mut().run_mut().step().unwrap();
+    }
+    let w = h
+        .state()
+        .run()
+        .sim()
+        .topology()
+        .follower_neighbors(0)
+        .iter()
+        .find(|a| a.0 == 1)
+        .map(|a| a.1);
+    assert_eq!(w, Some(0.0), "F1–F2 is down at t = 0.11 s");
+    for (text, needle) in [
+        ("[[1, 2", "is not a list of [t0, t1] pairs"),
+        ("[[2.0, 1.0]]", "ends before it starts"),
+    ] {
+        h.get_by_role_and_label(egui::Role::TextInput, "down intervals")
+            .set_text_value_accesskit(text);
+        h.run_steps(2);
+        h.get_by_label("Apply").click();
+        h.run_steps(2);
+        h.get_by_label_contains(needle);
+        assert_eq!(field(&h), text);
+        assert_eq!(
+            h.state().run().sim().scenario().edges[0].down,
+            vec![[0.05, 0.2]]
+        );
+    }
+}

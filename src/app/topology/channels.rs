@@ -73,12 +73,23 @@ pub fn channel_ui(ui: &mut egui::Ui, run: &mut Run, ed: &mut TopologyEditor) -> 
                     field = Some(ChannelField::Rate(Some(rate)));
                 }
             });
-            if let Some(k) = target
-                && let Some(e) = ed.pending.get(k)
-                && !e.down.is_empty()
-            {
-                let iv: Vec<String> = e.down.iter().map(|[a, b]| format!("[{a}, {b})")).collect();
-                ui.label(format!("down (switched off) over {} s", iv.join(", ")));
+            if let Some(k) = target {
+                ui.horizontal(|ui| {
+                    ui.label("down over [s]");
+                    ui.add(
+                        egui::TextEdit::singleline(&mut ed.down_text)
+                            .hint_text("[[10, 20], [30, 35]]")
+                            .desired_width(150.0),
+                    )
+                    .accessible_name("down intervals")
+                    .on_hover_text("intervals [t0, t1) in which this edge is switched off; empty: always up");
+                    if ui.button("Apply").clicked() {
+                        changed |= ed.apply_down_text(run, k);
+                    }
+                });
+                if let Some(e) = &ed.down_error {
+                    ui.colored_label(crate::app::theme::BAD, crate::app::theme::plain(e));
+                }
             }
             if let Some(f) = field {
                 changed |= ed.set_channel(run, target, f);

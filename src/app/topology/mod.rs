@@ -54,6 +54,10 @@ pub struct TopologyEditor {
     pending_network: NetworkSpec,
     /// The edge whose channel the sliders edit (`None`: all edges).
     channel_edge: Option<usize>,
+    /// The chosen edge's down intervals as typed (kept when refused).
+    down_text: String,
+    /// Why the typed intervals could not be read.
+    down_error: Option<String>,
     selected: Option<Node>,
     status: EditStatus,
     new_weight: f64,
@@ -68,6 +72,8 @@ impl TopologyEditor {
             pending: run.sim().scenario().edges.clone(),
             pending_network: run.sim().scenario().network.clone(),
             channel_edge: None,
+            down_text: String::new(),
+            down_error: None,
             selected: None,
             status: EditStatus::Unchanged,
             new_weight: 1.0,
@@ -180,6 +186,42 @@ impl TopologyEditor {
     /// Pick the edge whose channel the sliders edit (`None`: all edges).
     pub fn select_channel(&mut self, edge: Option<usize>) {
         self.channel_edge = edge.filter(|&k| k < self.pending.len());
+        self.down_text = self
+            .channel_edge
+            .and_then(|k| self.pending.get(k))
+            .map_or_else(String::new, |e| format_down(&e.down));
+        self.down_error = None;
+    }
+
+    /// Read `down_text` as edge `k`'s down intervals (`[[t0, t1], …]`, empty: always up) and try
+    /// to apply; a text that is not a list of pairs is refused with the reason, and kept.
+    pub fn apply_down_text(&mut self, run: &mut Run, k: usize) -> bool {
+        let text = self.down_text.trim();
+        let parsed = if text.is_empty() {
+            Ok(Vec::new())
+        } else {
+            #[derive(serde::Deserialize)]
+            struct Down {
+                down: Vec<[f64; 2]>,
+            }
+            toml::from_str::<Down>(&format!("down = {text}")).map(|d| d.down)
+        };
+        match parsed {
+            Ok(down) => {
+                self.down_error = None;
+                let Some(e) = self.pending.get_mut(k) else {
+                    return false;
+                };
+                e.down = down;
+                self.apply(run)
+            }
+            Err(_) => {
+                self.down_error = Some(format!(
+                    "edges[{k}].down: \"{text}\" is not a list of [t0, t1] pairs (write e.g. [[10, 20], [30, 35]], or nothing for always up)"
+                ));
+                false
+            }
+        }
     }
 
     /// Set a channel field of every edge (`None`: the network defaults, clearing each edge's own
@@ -261,6 +303,15 @@ fn pending_unreachable(s: &Scenario, edges: &[EdgeSpec]) -> Vec<usize> {
     let mut r = Report::default();
     let (fa, la) = validate::compile_edge_list(&mut r, edges, &names);
     Topology::from_arcs(s.leaders.len(), s.followers.len(), &fa, &la).unreachable_followers()
+}
+
+/// Intervals as the text field shows them, e.g. `[[10, 20], [30, 35]]`.
+fn format_down(down: &[[f64; 2]]) -> String {
+    if down.is_empty() {
+        return String::new();
+    }
+    let parts: Vec<String> = down.iter().map(|[a, b]| format!("[{a}, {b}]")).collect();
+    format!("[{}]", parts.join(", "))
 }
 
 /// One channel setting, as the sliders change it.
