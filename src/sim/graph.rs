@@ -233,16 +233,6 @@ impl Topology {
         self.leader_offsets.get(i).copied().unwrap_or(0)
     }
 
-    /// Number of follower arcs (an undirected edge counts twice).
-    pub fn num_follower_arcs(&self) -> usize {
-        self.follower_adj.len()
-    }
-
-    /// Number of leader arcs.
-    pub fn num_leader_arcs(&self) -> usize {
-        self.leader_adj.len()
-    }
-
     /// Number of leaders L.
     pub fn num_leaders(&self) -> usize {
         self.num_leaders

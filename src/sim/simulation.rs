@@ -475,10 +475,12 @@ impl Simulation {
         if self.sys.schedule.is_empty() {
             return;
         }
-        let down = self.sys.schedule.down_at(self.time_secs());
-        if down == self.down {
+        let t = self.time_secs();
+        let schedule = &self.sys.schedule;
+        if (0..self.down.len()).all(|e| schedule.is_down(e, t) == self.down[e]) {
             return;
         }
+        let down = schedule.down_at(t);
         self.sys.topology = self
             .sys
             .base_topology

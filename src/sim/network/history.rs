@@ -53,11 +53,6 @@ impl History {
         self.followers * (2 * self.dim + self.stride)
     }
 
-    /// Frames kept.
-    pub fn window(&self) -> usize {
-        self.window
-    }
-
     /// Whether `other` has the same window and frame layout.
     pub fn same_layout(&self, other: &History) -> bool {
         (self.window, self.followers, self.dim, self.stride)

@@ -242,11 +242,6 @@ impl NetState {
             + (self.held_follower.len() + self.held_leader.len()) * std::mem::size_of::<f64>()
     }
 
-    /// Frames the delay history keeps.
-    pub fn history_window(&self) -> usize {
-        self.history.window()
-    }
-
     /// Whether `other` has the same shape (so it can replace this one in a restore).
     pub fn same_layout(&self, other: &NetState) -> bool {
         self.history.same_layout(&other.history)
