@@ -4,7 +4,9 @@
 //!   cargo run --release --no-default-features --example digest -- [--steps N] NAME[@SECS]...
 //!
 //! NAME is a preset or `swarm-auv-N` / `swarm-di-N`; `@SECS` replaces its horizon (as `--t-end`);
-//! `--steps N` runs every NAME to exactly N steps instead. Exit 2 on a bad argument.
+//! `--steps N` runs every NAME to exactly N steps instead; NAME may also be a whole-experiment link
+//! (`#e=…`). `--link PRESET SECS [PATH=VALUE...]` prints a link to PRESET with the edits, opening
+//! at SECS (what the web E2E test opens in the browser). Exit 2 on a bad argument.
 
 use containment::digest;
 
@@ -22,6 +24,9 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run(args: Vec<String>) -> Result<String, String> {
+    if let Some(("--link", rest)) = args.split_first().map(|(a, r)| (a.as_str(), r)) {
+        return make_link(rest);
+    }
     let mut steps: Option<u64> = None;
     let mut specs = Vec::new();
     let mut it = args.into_iter();
@@ -55,4 +60,28 @@ fn run(args: Vec<String>) -> Result<String, String> {
         out.push(serde_json::json!({ "spec": spec, "digest": d }));
     }
     serde_json::to_string_pretty(&out).map_err(|e| e.to_string())
+}
+
+/// `--link PRESET SECS [PATH=VALUE...]`: the link, checked to open on a valid scenario.
+fn make_link(args: &[String]) -> Result<String, String> {
+    use containment::link::{Base, Experiment, VERSION};
+    let [preset, secs, set @ ..] = args else {
+        return Err("usage: digest --link PRESET SECS [PATH=VALUE...]".into());
+    };
+    let t: f64 = secs
+        .parse()
+        .map_err(|e| format!("--link {preset} {secs}: {e}"))?;
+    let exp = Experiment {
+        v: VERSION,
+        base: Base::Preset(preset.clone()),
+        set: set.to_vec(),
+        t,
+        view: None,
+    };
+    let s = exp.scenario().map_err(|e| e.to_string())?;
+    let report = containment::sim::validate::validate(&s);
+    if !report.is_valid() {
+        return Err(format!("the link's scenario is invalid:\n{report}"));
+    }
+    Ok(exp.to_link(""))
 }

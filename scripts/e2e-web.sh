@@ -48,6 +48,13 @@ DIGEST_BIN="$TARGET_DIR/release/examples/digest"
 [ -x "$DIGEST_BIN" ] || die "cargo did not produce $DIGEST_BIN"
 mkdir -p "$OUT"
 "$DIGEST_BIN" "${DIGEST_SPECS[@]}" >"$OUT/native-digests.json" || die "the native digest run failed"
+# Two whole-experiment links made natively (the paper with live-style edits at t = 2 s, and paper-delay at
+# t = 1 s): the browser opens them from the address, Back/Forward move between them, and the state digest at the
+# stored time must be the native run's.
+{
+    "$DIGEST_BIN" --link paper 2 controller.gains.alpha1=0.7 "followers[1].gains.k_s=[90, 100, 100, 1, 5, 70]"
+    "$DIGEST_BIN" --link paper-delay 1
+} >"$OUT/links.txt" || die "making the native links failed"
 
 # --- node deps: exactly the lockfile ---------------------------------------------------------------------------
 if [ ! -d web/node_modules/playwright-core ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
@@ -78,7 +85,7 @@ failed=0
 for mode in "${MODES[@]}"; do
     say "running $mode"
     if node web/e2e.mjs --url "$URL" --mode "$mode" --out "$OUT" \
-        --native-digests "$OUT/native-digests.json" --digest-bin "$DIGEST_BIN" \
+        --native-digests "$OUT/native-digests.json" --digest-bin "$DIGEST_BIN" --links "$OUT/links.txt" \
         --bench-followers "${BENCH_FOLLOWERS:-1000}" --bench-steps "${BENCH_STEPS:-300}"; then
         RESULT[$mode]=PASS
     else

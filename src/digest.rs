@@ -219,6 +219,9 @@ pub fn named_scenario(name: &str) -> Option<Scenario> {
     if let Some(s) = presets::get(name) {
         return Some(s);
     }
+    if crate::link::looks_like_link(name) {
+        return crate::link::Experiment::parse(name).ok()?.scenario().ok();
+    }
     let rest = name.strip_prefix("swarm-")?;
     let (model, n) = rest.rsplit_once('-')?;
     let model = swarm_model(model)?;

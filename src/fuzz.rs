@@ -54,6 +54,12 @@ pub enum Outcome {
         /// The refused field, or "ran".
         field: String,
     },
+    /// A whole-experiment link ([`crate::link`]) that was refused; `why` buckets the message.
+    /// (A link that opens goes on through the scenario's path.)
+    Link {
+        /// The first words of the refusal.
+        why: String,
+    },
 }
 
 impl fmt::Display for Outcome {
@@ -66,6 +72,7 @@ impl fmt::Display for Outcome {
             Self::RanOk { warning: Some(w) } => write!(f, "ok+warn:{w}"),
             Self::Stopped { kind } => write!(f, "stopped:{kind}"),
             Self::Sweep { field } => write!(f, "sweep:{field}"),
+            Self::Link { why } => write!(f, "link:{why}"),
         }
     }
 }
@@ -166,11 +173,33 @@ pub fn try_exercise(bytes: &[u8]) -> Result<Outcome, Violation> {
     if let Ok(spec) = crate::sweep::SweepSpec::parse(text) {
         return exercise_sweep(&spec);
     }
-    let scenario = match Scenario::parse(text) {
-        Ok(s) => s,
-        Err(e) => {
-            let (format, kind) = parse_kind(&e);
-            return Ok(Outcome::ParseError { format, kind });
+    let scenario = if crate::link::looks_like_link(text) {
+        // A link opens like the app and the CLI open it, or is refused with a fix.
+        let opened = crate::link::Experiment::parse(text).and_then(|e| e.scenario());
+        match opened {
+            Ok(s) => s,
+            Err(e) if e.fix.is_empty() || e.message.is_empty() => {
+                return Err(Violation(format!(
+                    "a link refused without message or fix: {e}"
+                )));
+            }
+            Err(e) => {
+                let why: String = e
+                    .message
+                    .split_whitespace()
+                    .take(4)
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                return Ok(Outcome::Link { why });
+            }
+        }
+    } else {
+        match Scenario::parse(text) {
+            Ok(s) => s,
+            Err(e) => {
+                let (format, kind) = parse_kind(&e);
+                return Ok(Outcome::ParseError { format, kind });
+            }
         }
     };
     let report = check::check(&scenario);
@@ -187,6 +216,7 @@ pub fn try_exercise(bytes: &[u8]) -> Result<Outcome, Violation> {
         });
     }
     check_round_trip(&scenario)?;
+    check_link_round_trip(&scenario)?;
     check_variants(&scenario)?;
     let small = bounded(&scenario);
     let mut run = Run::new(&small, HISTORY_BYTES).map_err(|r| {
@@ -237,8 +267,28 @@ pub fn exercise(bytes: &[u8]) -> Outcome {
     }
 }
 
-/// A valid scenario saved as TOML or JSON (the app's "Save scenario", `containment export`) reads
-/// back as the same scenario.
+/// A valid scenario travels through a link exactly: as edits of the `paper` preset (the diff
+/// path, which any field can reach) and the link text parses back to the same experiment.
+fn check_link_round_trip(scenario: &Scenario) -> Result<(), Violation> {
+    use crate::link::{Base, Experiment};
+    let exp = Experiment::describe(Base::Preset("paper".into()), scenario, 0.5);
+    let back = Experiment::parse(&exp.to_link("https://example.org/"))
+        .map_err(|e| Violation(format!("a link just made does not parse: {e}")))?;
+    if back != exp {
+        return Err(Violation(
+            "a link does not read back as the same experiment".into(),
+        ));
+    }
+    match back.scenario() {
+        Ok(s) if &s == scenario => Ok(()),
+        Ok(_) => Err(Violation(format!(
+            "a link's scenario differs from the one it was made of (edits {:?})",
+            exp.set
+        ))),
+        Err(e) => Err(Violation(format!("a link just made does not open: {e}"))),
+    }
+}
+
 /// Runs of a fuzzed sweep measured at most.
 const SWEEP_RUNS: usize = 2;
 

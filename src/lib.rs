@@ -2,7 +2,7 @@
 //! networks of uncertain Euler–Lagrange systems (Klotz, Cheng & Dixon, IJRNC 2016).
 //!
 //! [`sim`] is the pure simulation core; [`digest`] fingerprints runs bit for bit; [`fuzz`] drives
-//! arbitrary scenario bytes through the core; [`palette`] holds the colours and [`ticks`] the axis labels
+//! arbitrary scenario bytes through the core; [`link`] packs a whole experiment into a URL fragment; [`palette`] holds the colours and [`ticks`] the axis labels
 //! the figures and the app share; `cli` writes CSV/SVG/JSON (native only); `app` is
 //! the eframe/egui + wgpu visualiser (feature `app`).
 
@@ -12,6 +12,7 @@ pub mod compare;
 pub mod digest;
 pub mod export;
 pub mod fuzz;
+pub mod link;
 pub mod palette;
 pub mod sim;
 pub mod sweep;

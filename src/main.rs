@@ -14,13 +14,13 @@ fn main() -> std::process::ExitCode {
                 std::process::ExitCode::from(u8::try_from(e.code).unwrap_or(1))
             }
         },
-        None => run_app(),
+        None => run_app(args.open),
     }
 }
 
 #[cfg(all(not(target_arch = "wasm32"), feature = "app"))]
-fn run_app() -> std::process::ExitCode {
-    match containment::app::run_native() {
+fn run_app(open: Option<String>) -> std::process::ExitCode {
+    match containment::app::run_native(open) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: the app could not start: {e}");
@@ -30,7 +30,7 @@ fn run_app() -> std::process::ExitCode {
 }
 
 #[cfg(all(not(target_arch = "wasm32"), not(feature = "app")))]
-fn run_app() -> std::process::ExitCode {
+fn run_app(_open: Option<String>) -> std::process::ExitCode {
     eprintln!(
         "this build has no app (built without the \"app\" feature); try `containment run paper --out out`, or see --help"
     );

@@ -351,3 +351,112 @@ fn bad_overrides_exit_2_naming_the_field() {
         assert!(!dir.join("comparison.csv").exists());
     }
 }
+
+fn run_ok(args: &[&str]) -> String {
+    let st = bin().args(args).output().unwrap();
+    assert!(
+        st.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    String::from_utf8(st.stdout).unwrap()
+}
+
+fn summary_digest(dir: &std::path::Path) -> String {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    s["state_digest"].as_str().unwrap().to_owned()
+}
+
+/// `link` prints a link; `run`, `check` and `compare` take it wherever they take a scenario, and
+/// `run LINK` gives the state digest of the scenario the link encodes.
+#[test]
+fn links_print_and_run_like_their_scenario() {
+    let edits = [
+        "--set",
+        "controller.gains.alpha1=0.7",
+        "--set",
+        "integration.t_end_secs=1.5",
+    ];
+    let mut args = vec![
+        "link",
+        "paper",
+        "--time-secs",
+        "1.25",
+        "--base-url",
+        "https://example.org/c/",
+    ];
+    args.extend(edits);
+    let link = run_ok(&args).trim().to_owned();
+    assert!(link.starts_with("https://example.org/c/#e="), "{link}");
+    assert!(link.len() < 2000, "{} characters", link.len());
+
+    let (a, b) = (tmp("link-a"), tmp("link-b"));
+    run_ok(&["run", &link, "--out", a.to_str().unwrap()]);
+    let mut direct = vec!["run", "paper", "--out", b.to_str().unwrap()];
+    direct.extend(edits);
+    run_ok(&direct);
+    assert_eq!(summary_digest(&a), summary_digest(&b));
+    let unedited = tmp("link-c");
+    run_ok(&[
+        "run",
+        "paper",
+        "--t-end",
+        "1.5",
+        "--out",
+        unedited.to_str().unwrap(),
+    ]);
+    assert_ne!(
+        summary_digest(&a),
+        summary_digest(&unedited),
+        "the edits travel"
+    );
+
+    // check and compare take it too, and a link takes more edits.
+    let report: serde_json::Value =
+        serde_json::from_str(&run_ok(&["check", &link, "--json"])).unwrap();
+    assert_eq!(report["valid"], true);
+    let cmp = tmp("link-cmp");
+    run_ok(&[
+        "compare",
+        &link,
+        "--variant",
+        "a1: controller.gains.alpha1=1.0",
+        "--out",
+        cmp.to_str().unwrap(),
+    ]);
+    assert!(cmp.join("comparison.csv").exists());
+    let again = run_ok(&["link", &link, "--set", "seed=4"]);
+    assert!(again.starts_with("#e="), "{again}");
+    let d = tmp("link-d");
+    run_ok(&["run", again.trim(), "--out", d.to_str().unwrap()]);
+    assert_ne!(
+        summary_digest(&d),
+        summary_digest(&a),
+        "the added seed edit applies"
+    );
+}
+
+/// A damaged link, a bad time and an invalid scenario are refused with exit 2 and the reason.
+#[test]
+fn bad_links_exit_2_naming_the_fault() {
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["run", "#e=AAAA", "--out", "/tmp/containment-never"],
+            "damaged",
+        ),
+        (&["check", "https://example.org/#e=%%%"], "base64url"),
+        (&["link", "paper", "--time-secs", "99"], "--time-secs 99"),
+        (
+            &["link", "paper", "--set", "integration.dt_secs=-1"],
+            "dt_secs",
+        ),
+    ];
+    for (args, needle) in cases {
+        let st = bin().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&st.stderr);
+        assert_eq!(st.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(err.contains("fix"), "{args:?}: {err}");
+    }
+}

@@ -26,7 +26,7 @@ import {
 
 function parseArgs(argv) {
     const args = {
-        url: null, mode: null, out: 'target/e2e', timeoutSecs: 180, nativeDigests: null, digestBin: null,
+        url: null, mode: null, out: 'target/e2e', timeoutSecs: 180, nativeDigests: null, digestBin: null, links: null,
         benchFollowers: 1000, benchSteps: 200, label: null,
     };
     for (let i = 0; i < argv.length; i++) {
@@ -41,6 +41,7 @@ function parseArgs(argv) {
             case '--timeout-secs': args.timeoutSecs = Number(next()); break;
             case '--native-digests': args.nativeDigests = next(); break;
             case '--digest-bin': args.digestBin = next(); break;
+            case '--links': args.links = next(); break;
             case '--bench-followers': args.benchFollowers = Number(next()); break;
             case '--bench-steps': args.benchSteps = Number(next()); break;
             case '--label': args.label = next(); break;
@@ -60,7 +61,7 @@ function parseArgs(argv) {
 function usage(problem) {
     if (problem) console.error(`e2e: ${problem}`);
     console.error('usage: node web/e2e.mjs --url URL --mode webgl2|webgpu [--out DIR] [--timeout-secs N] ' +
-        '[--native-digests FILE] [--digest-bin PATH] [--bench-followers N] [--bench-steps N] [--label NAME]');
+        '[--native-digests FILE] [--digest-bin PATH] [--links FILE] [--bench-followers N] [--bench-steps N] [--label NAME]');
     process.exit(problem ? 2 : 0);
 }
 
@@ -287,6 +288,68 @@ async function run(args) {
             await sw.page.close();
         }
 
+        // 9c. Whole-experiment links made natively (--links FILE: one `#e=…` per line; needs --digest-bin). A fresh
+        //     page opened on the first runs to the link's time and pauses there with the state digest of the native
+        //     run of the scenario the link encodes; a second link typed into the address opens that experiment,
+        //     and Back returns to the first (re-simulated, same digest). A damaged fragment shows the banner, the
+        //     paper preset runs and nothing reaches the console as an error. `?ui=minimal` shows the embed view.
+        if (args.links && args.digestBin) {
+            const links = readFileSync(args.links, 'utf8').split('\n').map((l) => l.trim()).filter(Boolean);
+            check(links.length >= 2 && links.every((l) => l.startsWith('#e=')), `--links ${args.links}: expected two #e= lines`);
+            const lk = await newRecordedPage(browser);
+            const open = async (link, what) => {
+                const s = await waitForStatus(lk.page, (x) => x.frames > 0 && x.seeking === false && x.playing === false
+                    && x.step_index > 0, `${what}: the link's time reached`, 120_000, lk.errors);
+                const nat = nativeDigestAt(args.digestBin, link, s.step_index);
+                check(nat.state_digest === s.digest,
+                    `${what}: the app at step ${s.step_index} has state digest ${s.digest}, the native run of the link ` +
+                    `to that step has ${nat.state_digest}`);
+                return { scenario: s.scenario, step_index: s.step_index, digest: s.digest, link_chars: link.length };
+            };
+            const u = new URL(args.url);
+            u.hash = links[0].slice(1);
+            await lk.page.goto(u.href, { waitUntil: 'load', timeout: timeoutMs });
+            const first = await open(links[0], 'first link');
+            check(first.step_index === 2000, `the first link opens at t = 2 s (step 2000), the app is at ${first.step_index}`);
+            const linkShot = join(outDir, `${args.label}-link.png`);
+            await lk.page.screenshot({ path: linkShot });
+            await lk.page.evaluate((h) => { window.location.hash = h; }, links[1].slice(1));
+            await waitForStatus(lk.page, (x) => x.scenario === 'paper-delay', 'the second link opening', 30_000, lk.errors);
+            const second = await open(links[1], 'second link');
+            await lk.page.goBack();
+            await waitForStatus(lk.page, (x) => x.scenario === 'paper', 'Back to the first link', 30_000, lk.errors);
+            const back = await open(links[0], 'Back');
+            check(back.digest === first.digest, `Back re-opened the first link with digest ${back.digest}, not ${first.digest}`);
+            check(lk.errors.console.length === 0, `console errors with links:\n  ${lk.errors.console.join('\n  ')}`);
+            await lk.page.close();
+
+            const bad = await newRecordedPage(browser);
+            const b = new URL(args.url);
+            b.hash = 'e=AAAAdamaged';
+            await bad.page.goto(b.href, { waitUntil: 'load', timeout: timeoutMs });
+            const bs = await waitForStatus(bad.page, (x) => x.frames > 2 && x.sim_time_secs > 0, 'the app after a damaged link', 60_000, bad.errors);
+            check(bs.scenario === 'paper', `a damaged link should leave the paper preset running, runs '${bs.scenario}'`);
+            check((bs.last_error ?? '').includes('could not be opened'), `no banner for a damaged link: last_error = ${bs.last_error}`);
+            check(bad.errors.console.length === 0 && bad.errors.page.length === 0,
+                `errors after a damaged link:\n  ${[...bad.errors.console, ...bad.errors.page].join('\n  ')}`);
+            const badShot = join(outDir, `${args.label}-link-damaged.png`);
+            await bad.page.screenshot({ path: badShot });
+            await bad.page.close();
+
+            const mini = await newRecordedPage(browser);
+            const m = new URL(args.url);
+            m.searchParams.set('ui', 'minimal');
+            m.hash = links[0].slice(1);
+            await mini.page.goto(m.href, { waitUntil: 'load', timeout: timeoutMs });
+            await waitForStatus(mini.page, (x) => x.frames > 0 && x.seeking === false && x.step_index > 0, 'the embed view', 120_000, mini.errors);
+            const miniShot = join(outDir, `${args.label}-embed.png`);
+            const img = await analysePng(browser, await mini.page.screenshot({ path: miniShot }));
+            check(!looksBlank(img), `the embed screenshot looks blank (${miniShot})`);
+            check(mini.errors.console.length === 0, `console errors in the embed view:\n  ${mini.errors.console.join('\n  ')}`);
+            await mini.page.close();
+            result.links = { first, second, back, damaged_banner: bs.last_error, screenshots: [linkShot, badShot, miniShot] };
+        }
+
         // 10. The app still runs after all that blocking work, and nothing went wrong along the way.
         status = await readStatus(page);
         const framesBefore = status.frames;
@@ -323,6 +386,10 @@ if (r.ok) {
     if (r.compare) {
         console.log(`  compare: ${r.compare.variants.join(', ')} advanced from t = ${r.compare.t_before.map((t) => fmt(t, 2)).join('/')} ` +
             `to ${r.compare.t_after.map((t) => fmt(t, 2)).join('/')} s in 3 s; screenshot ${r.compare.screenshot}`);
+    }
+    if (r.links) {
+        console.log(`  links: ${r.links.first.link_chars}-character link opened at step ${r.links.first.step_index} with the native digest ` +
+            `${r.links.first.digest}; a second link (${r.links.second.scenario}) and Back (same digest) too; damaged → banner`);
     }
     if (r.sweep) {
         console.log(`  sweep: ${r.sweep.runs} runs time-sliced in ${fmt(r.sweep.wall_secs, 1)} s (${fmt(r.sweep.runs_per_sec, 1)} runs/s); ` +

@@ -15,6 +15,7 @@ pub mod gains;
 mod panels;
 pub mod plots;
 pub mod scene;
+pub mod share;
 mod status;
 pub mod stepper;
 pub mod sweep;
@@ -155,6 +156,16 @@ pub struct ContainmentApp {
     sweep: sweep::SweepPanel,
     /// The Vehicle tab's target and draft.
     vehicle: vehicle::VehiclePanel,
+    /// What a link of the current scenario starts from: the preset, swarm or scenario loaded.
+    origin: crate::link::Base,
+    /// A link's time still to be reached: stepping at full speed until then, then paused.
+    seek: Option<f64>,
+    /// The "Open link…" window.
+    link_form: share::OpenLinkForm,
+    /// `?ui=minimal` (embedding): only the 3D view, the play button and the plots.
+    minimal: bool,
+    /// The last link copied (tests and the status read it; the clipboard may be unavailable).
+    last_link: Option<String>,
 }
 
 impl ContainmentApp {
@@ -184,6 +195,8 @@ impl ContainmentApp {
             }
             app.status_file = std::env::var_os("CONTAINMENT_STATUS_FILE")
                 .map(|p| (std::path::PathBuf::from(p), f64::NEG_INFINITY));
+            // CONTAINMENT_UI=minimal shows what an embedded page shows (`?ui=minimal` on the web).
+            app.minimal = std::env::var("CONTAINMENT_UI").is_ok_and(|v| v == "minimal");
             // CONTAINMENT_SWEEP=run opens the Sweep tab and starts its default sweep.
             if std::env::var("CONTAINMENT_SWEEP").is_ok_and(|v| v == "run") {
                 app.settings.side_tab = SideTab::Sweep;
@@ -201,6 +214,15 @@ impl ContainmentApp {
                     "?preset={name}: {e} (the paper preset runs instead)"
                 )));
             }
+            // index.html#e=… (a whole-experiment link) opens that experiment; a damaged one
+            // says so in the banner and the start-up scenario runs.
+            if let Some(frag) = web::fragment().filter(|f| crate::link::looks_like_link(f))
+                && let Err(e) = app.open_link(&frag)
+            {
+                log::info!("containment: {e}");
+            }
+            // index.html?ui=minimal (embedding): the 3D view, the play button and the plots.
+            app.minimal = web::query_param("ui").as_deref() == Some("minimal");
             // index.html?sweep=run opens the Sweep tab and starts its default sweep.
             if web::query_param("sweep").as_deref() == Some("run") {
                 app.settings.side_tab = SideTab::Sweep;
@@ -217,14 +239,16 @@ impl ContainmentApp {
     /// preset, playing.
     pub fn new_headless() -> Self {
         // The presets are built in and covered by tests; fall back along the menu just in case.
-        let (scenario, run) = presets::PRESETS
+        let (name, scenario, run) = presets::PRESETS
             .iter()
             .find_map(|p| {
                 let s = (p.build)();
-                Run::new(&s, HISTORY_BYTES).ok().map(|r| (s, r))
+                Run::new(&s, HISTORY_BYTES).ok().map(|r| (p.name, s, r))
             })
             .unwrap_or_else(|| unreachable!("no built-in preset is a valid scenario"));
-        Self::with_run(scenario, run, "preset paper".into())
+        let mut app = Self::with_run(scenario, run, format!("preset {name}"));
+        app.origin = crate::link::Base::Preset(name.to_owned());
+        app
     }
 
     /// The app running `scenario` (paused or not as [`Self::new_headless`]); the report says why
@@ -238,6 +262,11 @@ impl ContainmentApp {
     fn with_run(scenario: Scenario, run: Run, source: String) -> Self {
         let nf = run.sim().num_followers();
         Self {
+            origin: crate::link::Base::Scenario(Box::new(scenario.clone())),
+            seek: None,
+            link_form: share::OpenLinkForm::default(),
+            minimal: false,
+            last_link: None,
             topo: TopologyEditor::new(&run),
             run,
             original: scenario,
@@ -381,6 +410,8 @@ impl ContainmentApp {
             Ok(run) => {
                 let nf = run.sim().num_followers();
                 self.install_run(run, true);
+                self.origin = crate::link::Base::Scenario(Box::new(scenario.clone()));
+                self.seek = None;
                 self.original = scenario;
                 self.source = source.to_owned();
                 self.gain_target = None;
@@ -422,7 +453,11 @@ impl ContainmentApp {
     /// Run a preset by name.
     pub fn load_preset(&mut self, name: &str) -> Result<(), String> {
         match presets::get(name) {
-            Some(s) => self.load_scenario(s, &format!("preset {name}")),
+            Some(s) => {
+                self.load_scenario(s, &format!("preset {name}"))?;
+                self.origin = crate::link::Base::Preset(name.to_owned());
+                Ok(())
+            }
             None => {
                 let msg = format!(
                     "no preset named {name}; presets: {}",
@@ -449,6 +484,7 @@ impl ContainmentApp {
         };
         match &result {
             Ok(()) => {
+                self.origin = crate::link::Base::Swarm(spec);
                 self.swarm_error = None;
                 self.swarm_form = false;
                 self.set_playing(true);
@@ -571,6 +607,11 @@ impl ContainmentApp {
     fn advance(&mut self, real_dt: f64) {
         let start = web_time::Instant::now();
         let elapsed = || start.elapsed().as_secs_f64();
+        if self.seek.is_some() {
+            self.stepper.idle(real_dt);
+            self.advance_seek(&elapsed);
+            return;
+        }
         // Variants just added run from t = 0 up to the scenario's time first; it waits for them.
         let level = !self.compare.is_active() || self.compare.catch_up(&self.run, elapsed);
         if !self.playing || self.scrub.is_some() || !level {
@@ -624,9 +665,13 @@ impl ContainmentApp {
             self.toggle_play();
         }
 
-        egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
-        egui::Panel::bottom("scrubber").show(ui, |ui| self.scrubber(ui));
-        if self.settings.side_panel {
+        if self.minimal {
+            egui::Panel::top("top_bar").show(ui, |ui| self.minimal_bar(ui));
+        } else {
+            egui::Panel::top("top_bar").show(ui, |ui| self.top_bar(ui));
+            egui::Panel::bottom("scrubber").show(ui, |ui| self.scrubber(ui));
+        }
+        if self.settings.side_panel && !self.minimal {
             egui::Panel::left("side_panel")
                 .resizable(true)
                 .default_size(380.0)
@@ -647,8 +692,9 @@ impl ContainmentApp {
             self.view(ui, gpu);
         });
         self.swarm_window(ui.ctx());
+        self.open_link_window(ui.ctx());
 
-        if self.playing && self.scrub.is_none() || self.sweep.running() {
+        if self.playing && self.scrub.is_none() || self.sweep.running() || self.seek.is_some() {
             ui.ctx().request_repaint();
         }
     }
@@ -696,9 +742,10 @@ impl eframe::App for ContainmentApp {
     }
 }
 
-/// Start the native app.
+/// Start the native app, on the experiment of `open` (a link, as `containment --open`) if given:
+/// a link that cannot be opened says why in the banner and the paper preset runs.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn run_native() -> eframe::Result<()> {
+pub fn run_native(open: Option<String>) -> eframe::Result<()> {
     let options = eframe::NativeOptions {
         depth_buffer: 24,
         viewport: egui::ViewportBuilder::default()
@@ -710,7 +757,15 @@ pub fn run_native() -> eframe::Result<()> {
     eframe::run_native(
         "containment",
         options,
-        Box::new(|cc| Ok(Box::new(ContainmentApp::new(cc)))),
+        Box::new(move |cc| {
+            let mut app = ContainmentApp::new(cc);
+            if let Some(link) = open.as_deref()
+                && let Err(e) = app.open_link(link)
+            {
+                log::error!("--open: {e}");
+            }
+            Ok(Box::new(app))
+        }),
     )
 }
 

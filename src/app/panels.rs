@@ -57,10 +57,25 @@ impl ContainmentApp {
                     ui.close();
                 }
                 ui.separator();
+                if ui
+                    .button("Copy link to this experiment")
+                    .on_hover_text("The scenario with every live edit, the variants, the time, camera and plots, as one link")
+                    .clicked()
+                {
+                    self.copy_link(ui.ctx());
+                    ui.close();
+                }
+                if ui.button("Open link…").clicked() {
+                    self.link_form.open = true;
+                    ui.close();
+                }
+                ui.separator();
                 if ui.button("Reload scenario (discard live edits)").clicked() {
-                    let s = self.original.clone();
-                    let src = self.source.clone();
-                    let _ = self.load_scenario(s, &src);
+                    let (s, src, origin) =
+                        (self.original.clone(), self.source.clone(), self.origin.clone());
+                    if self.load_scenario(s, &src).is_ok() {
+                        self.origin = origin;
+                    }
                     ui.close();
                 }
             });
@@ -91,6 +106,13 @@ impl ContainmentApp {
                 {
                     self.settings.dark = !self.settings.dark;
                 }
+                if ui
+                    .button("Copy link")
+                    .on_hover_text("Copy a link to this experiment: opening it anywhere runs the same scenario to the same time")
+                    .clicked()
+                {
+                    self.copy_link(ui.ctx());
+                }
             });
         });
         ui.horizontal(|ui| self.run_controls(ui));
@@ -113,6 +135,52 @@ impl ContainmentApp {
                     });
                 });
         }
+    }
+
+    /// The embedded page's bar (`?ui=minimal`): play, the time, and a way to the full app.
+    pub(super) fn minimal_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let play_text = if self.playing && self.scrub.is_none() {
+                "‖ Pause"
+            } else {
+                "▶ Play"
+            };
+            if ui.button(play_text).on_hover_text("Space").clicked() {
+                self.toggle_play();
+            }
+            let sim = self.run.sim();
+            ui.label(RichText::new(format!("t = {:.2} s", sim.time_secs())).monospace());
+            ui.label(RichText::new(&sim.scenario().name).strong());
+            #[cfg(target_arch = "wasm32")]
+            if let Some(full) = super::web::page_address() {
+                let full = full.replace("ui=minimal", "ui=full");
+                let frag = self.experiment().to_fragment();
+                ui.hyperlink_to("Open in the full app ↗", format!("{full}#{frag}"));
+            }
+        });
+        if let Some(e) = self.error.clone() {
+            ui.colored_label(theme::error_text(self.settings.dark), e);
+        }
+    }
+
+    /// Put the experiment's link on the clipboard (and, on the web, in the address bar).
+    pub(super) fn copy_link(&mut self, ctx: &egui::Context) {
+        let exp = self.experiment();
+        #[cfg(target_arch = "wasm32")]
+        let base = super::web::page_address().unwrap_or_default();
+        #[cfg(not(target_arch = "wasm32"))]
+        let base = String::new();
+        let link = exp.to_link(&base);
+        #[cfg(target_arch = "wasm32")]
+        super::web::push_fragment(&exp.to_fragment());
+        ctx.copy_text(link.clone());
+        log::info!("containment: experiment link: {link}");
+        self.notice = Some(format!(
+            "link copied ({} characters): it opens this scenario at t = {:.3} s",
+            link.len(),
+            exp.t
+        ));
+        self.last_link = Some(link);
     }
 
     fn run_controls(&mut self, ui: &mut egui::Ui) {

@@ -32,6 +32,8 @@ pub struct AppStatus {
     pub scrubbed_time_secs: Option<f64>,
     /// The last error shown (bad file, diverged run, refused edit), if any.
     pub last_error: Option<String>,
+    /// Still stepping at full speed to an opened link's time (then paused there).
+    pub seeking: bool,
     /// FNV-1a (64-bit) over the bit patterns of the state `[Q_F, Q̇_F, ν]`, as 16 hex digits.
     pub digest: String,
     /// Compare mode's variants (empty when it is off).
@@ -86,6 +88,7 @@ impl ContainmentApp {
             speed: self.settings.speed.label(),
             behind: self.stepper.behind(),
             scrubbed_time_secs: self.scrub,
+            seeking: self.seeking(),
             last_error: self
                 .error
                 .clone()

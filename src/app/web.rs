@@ -76,6 +76,33 @@ pub fn query_param(key: &str) -> Option<String> {
         .filter(|v| !v.is_empty())
 }
 
+/// The page address's fragment without `#` (`e=…` for a link), if it has one.
+pub fn fragment() -> Option<String> {
+    let hash = web_sys::window()?.location().hash().ok()?;
+    let frag = hash.strip_prefix('#').unwrap_or(&hash);
+    (!frag.is_empty()).then(|| frag.to_owned())
+}
+
+/// The page address without its fragment: what a copied link starts with.
+pub fn page_address() -> Option<String> {
+    let href = web_sys::window()?.location().href().ok()?;
+    Some(href.split('#').next().unwrap_or_default().to_owned())
+}
+
+/// Make `#fragment` the page address's fragment as a new history entry (Back returns to the
+/// previous experiment); no `hashchange` fires, so the app does not re-open what it wrote.
+pub fn push_fragment(fragment: &str) {
+    let Some(window) = web_sys::window() else {
+        return;
+    };
+    let pushed = window
+        .history()
+        .and_then(|h| h.push_state_with_url(&JsValue::NULL, "", Some(&format!("#{fragment}"))));
+    if let Err(e) = pushed {
+        log::info!("could not update the page address: {}", js_error_text(&e));
+    }
+}
+
 /// Offer `bytes` to the user as a file named `filename` (the browser's download prompt or folder).
 ///
 /// # Errors
@@ -151,6 +178,13 @@ struct WebShell {
     first_sim_advance_ms: Option<f64>,
     /// `performance.now()` of the frames of the last [`FPS_WINDOW_MS`], oldest first [ms], for the shell's own fps.
     recent_frame_ms: VecDeque<f64>,
+    /// The page fragment as last written or opened: another one (Back, Forward, a pasted
+    /// address) is opened as a link.
+    known_fragment: Option<String>,
+    /// When the page address last checked the experiment for changes [ms].
+    last_link_check_ms: f64,
+    /// Debounced change detection for the address.
+    link_sync: super::share::LinkSync,
 }
 
 impl WebShell {
@@ -176,6 +210,38 @@ impl WebShell {
             first_frame_ms: None,
             first_sim_advance_ms: None,
             recent_frame_ms: VecDeque::new(),
+            known_fragment: fragment(),
+            last_link_check_ms: f64::NEG_INFINITY,
+            link_sync: super::share::LinkSync::default(),
+        }
+    }
+
+    /// Keep the page address and the experiment in step: open a fragment the user navigated to
+    /// (Back/Forward), and, twice a second, push the experiment's fragment once it changed.
+    fn sync_address(&mut self, now_ms: f64) {
+        let current = fragment();
+        if current != self.known_fragment {
+            self.known_fragment = current.clone();
+            let opened = match &current {
+                Some(f) if crate::link::looks_like_link(f) => self.app.open_link(f),
+                // Back to the page without an experiment: the start-up scenario.
+                _ => self
+                    .app
+                    .load_named(&query_param("preset").unwrap_or_else(|| "paper".to_owned())),
+            };
+            if let Err(e) = opened {
+                log::info!("containment: {e}");
+            }
+            self.link_sync = super::share::LinkSync::default();
+            return;
+        }
+        if now_ms - self.last_link_check_ms < 500.0 {
+            return;
+        }
+        self.last_link_check_ms = now_ms;
+        if let Some(f) = self.app.link_change(&mut self.link_sync, now_ms / 1000.0) {
+            push_fragment(&f);
+            self.known_fragment = Some(f);
         }
     }
 
@@ -265,6 +331,7 @@ impl eframe::App for WebShell {
         {
             self.recent_frame_ms.pop_front();
         }
+        self.sync_address(now_ms);
         self.publish(now_ms);
     }
 

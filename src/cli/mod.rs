@@ -30,6 +30,10 @@ pub struct Cli {
     /// What to do (default: open the app).
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// Open the app on a whole-experiment link (as made by the app's "Copy link" or
+    /// `containment link`): the page address, or just its `#e=…` part.
+    #[arg(long, value_name = "LINK")]
+    pub open: Option<String>,
 }
 
 /// Subcommands.
@@ -119,6 +123,22 @@ pub enum Command {
         #[arg(long)]
         yes: bool,
     },
+    /// Print a whole-experiment link for a scenario: the web app (or `containment --open`,
+    /// `run`, `check`, `compare`) opens it on the same scenario and runs it to --time-secs.
+    Link {
+        /// A preset name, a swarm (`swarm:N[:model[:graph[:L[:seed]]]]`), a scenario file or a link.
+        scenario: String,
+        /// Change a field: PATH=VALUE (repeatable, as for `run`); carried in the link as written.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// The simulated time the link opens at [s] (default 0).
+        #[arg(long, default_value = "0")]
+        time_secs: f64,
+        /// The page the link points at, e.g. https://example.org/containment/ (default: none,
+        /// the page-relative form `#e=…`).
+        #[arg(long, default_value = "")]
+        base_url: String,
+    },
     /// List the built-in presets.
     Presets,
     /// Print a preset's scenario file (TOML) to stdout.
@@ -173,15 +193,18 @@ fn invalid(e: impl Into<anyhow::Error>) -> CliError {
     }
 }
 
-/// Load a preset by name or a scenario file by path.
+/// Load a preset by name, a scenario file by path, or the scenario of a whole-experiment link.
 pub fn load_scenario(arg: &str) -> anyhow::Result<Scenario> {
     if let Some(s) = presets::get(arg) {
         return Ok(s);
     }
     let path = Path::new(arg);
+    if !path.exists() && crate::link::looks_like_link(arg) {
+        return Ok(crate::link::Experiment::parse(arg)?.scenario()?);
+    }
     if !path.exists() {
         anyhow::bail!(
-            "\"{arg}\" is neither a preset ({}) nor an existing file",
+            "\"{arg}\" is neither a preset ({}), an existing file nor a link (…#e=…)",
             presets::names().join(", ")
         );
     }
@@ -240,6 +263,15 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
                 "give one sweep file (containment sweep SWEEP.toml --out DIR), or merge and shard directories"
             ))),
         },
+        Command::Link {
+            scenario,
+            set,
+            time_secs,
+            base_url,
+        } => {
+            let exp = link_for(&scenario, set, time_secs)?;
+            emit(&format!("{}\n", exp.to_link(&base_url)))
+        }
         Command::Presets => {
             let list: String = presets::PRESETS
                 .iter()
@@ -340,6 +372,52 @@ pub fn main_with(cmd: Command) -> Result<(), CliError> {
 }
 
 /// `s` with the `--set PATH=VALUE` edits applied (exit 2 naming the path on a bad one).
+/// The experiment of `containment link`: the scenario's base (a preset or swarm by name, a file
+/// or link as its scenario) with the edits as written; refused unless it builds a valid scenario
+/// and the time is within its horizon.
+fn link_for(
+    scenario: &str,
+    set: Vec<String>,
+    time_secs: f64,
+) -> Result<crate::link::Experiment, CliError> {
+    use crate::link::{Base, Experiment, VERSION};
+    let mut set = set;
+    let base = if presets::get(scenario).is_some() {
+        Base::Preset(scenario.to_owned())
+    } else if scenario.starts_with("swarm:") {
+        let spec = presets::SwarmSpec::parse_short(scenario)
+            .map_err(|e| invalid(anyhow::anyhow!("{scenario}: {e}")))?;
+        Base::Swarm(spec)
+    } else if !Path::new(scenario).exists() && crate::link::looks_like_link(scenario) {
+        // A link with more edits: its base, its edits, then these.
+        let from = Experiment::parse(scenario).map_err(invalid)?;
+        set.splice(0..0, from.set);
+        from.base
+    } else {
+        Base::Scenario(Box::new(load_scenario(scenario).map_err(invalid)?))
+    };
+    let built = with_overrides(base.build().map_err(invalid)?, &set)?;
+    let report = crate::sim::validate::validate(&built);
+    if !report.is_valid() {
+        return Err(invalid(anyhow::anyhow!(
+            "the scenario is invalid, so no link was made:\n{report}"
+        )));
+    }
+    let horizon = built.integration.t_end_secs;
+    if !(time_secs.is_finite() && (0.0..=horizon).contains(&time_secs)) {
+        return Err(invalid(anyhow::anyhow!(
+            "--time-secs {time_secs}: the link's time must be between 0 and the horizon {horizon} s (fix: give a time in that range, or raise integration.t_end_secs with --set)"
+        )));
+    }
+    Ok(Experiment {
+        v: VERSION,
+        base,
+        set,
+        t: time_secs,
+        view: None,
+    })
+}
+
 fn with_overrides(s: Scenario, set: &[String]) -> Result<Scenario, CliError> {
     let edits = set
         .iter()

@@ -162,6 +162,69 @@ pub fn apply(scenario: &Scenario, overrides: &[Override]) -> Result<Scenario, Ov
     })
 }
 
+/// The `PATH=VALUE` edits that turn `base` into `target` (each as text, for [`Override::parse`]):
+/// one per changed leaf, a whole list when its length changed, a whole table when a field was
+/// left out. `None` when only replacing the whole scenario would do (or either cannot be written
+/// as a tree). The caller checks the round trip; [`crate::link`] falls back to the whole scenario.
+pub fn diff(base: &Scenario, target: &Scenario) -> Option<Vec<String>> {
+    let a = toml::Value::try_from(base).ok()?;
+    let b = toml::Value::try_from(target).ok()?;
+    let mut out = Vec::new();
+    diff_into(&mut String::new(), &a, &b, &mut out).then_some(out)
+}
+
+/// Push the edits from `a` to `b` at `path`; false if the root itself would need replacing.
+fn diff_into(path: &mut String, a: &toml::Value, b: &toml::Value, out: &mut Vec<String>) -> bool {
+    use toml::Value::{Array, Table};
+    if a == b {
+        return true;
+    }
+    let key_ok = |k: &str| {
+        !k.is_empty()
+            && k.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    match (a, b) {
+        (Table(ta), Table(tb))
+            if ta.keys().all(|k| tb.contains_key(k)) && tb.keys().all(|k| key_ok(k)) =>
+        {
+            for (k, vb) in tb {
+                let len = path.len();
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(k);
+                let ok = match ta.get(k) {
+                    Some(va) => diff_into(path, va, vb, out),
+                    None => {
+                        out.push(format!("{path}={vb}"));
+                        true
+                    }
+                };
+                path.truncate(len);
+                if !ok {
+                    return false;
+                }
+            }
+            true
+        }
+        (Array(xa), Array(xb)) if xa.len() == xb.len() && !path.is_empty() => {
+            for (i, (va, vb)) in xa.iter().zip(xb).enumerate() {
+                let len = path.len();
+                path.push_str(&format!("[{i}]"));
+                diff_into(path, va, vb, out);
+                path.truncate(len);
+            }
+            true
+        }
+        _ if path.is_empty() => false,
+        _ => {
+            out.push(format!("{path}={b}"));
+            true
+        }
+    }
+}
+
 fn parse_path(path: &str) -> Option<Vec<Segment>> {
     let mut out = Vec::new();
     for part in path.split('.') {

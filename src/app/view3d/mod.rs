@@ -75,6 +75,11 @@ impl View3d {
         self.needs_fit = true;
     }
 
+    /// Keep the camera as it is (a link's camera): cancel a pending re-frame.
+    pub fn keep_camera(&mut self) {
+        self.needs_fit = false;
+    }
+
     /// Draw `scene` filling the available space, handling orbit/pan/zoom input.
     pub fn ui(&mut self, ui: &mut egui::Ui, scene: &Scene3d) {
         let mut size = ui.available_size();
