@@ -48,6 +48,13 @@ pub struct LinkSync {
     pending: Option<(LinkKey, f64)>,
 }
 
+impl LinkSync {
+    /// Whether a change is waiting to settle (a paused app should draw a frame again soon).
+    pub fn waiting(&self) -> bool {
+        self.pending.is_some()
+    }
+}
+
 /// What a change of the address is judged on: the running scenario, Compare mode's variants and
 /// the view as JSON (the camera target left out while the camera follows the hull: it moves by
 /// itself). Not the time.

@@ -103,6 +103,25 @@ pub fn push_fragment(fragment: &str) {
     }
 }
 
+/// Back, Forward or an edited address change the fragment without any input egui sees, and a
+/// paused app draws no frames: repaint on `hashchange`/`popstate`, so [`WebShell`] opens the new
+/// experiment at once. The listener lives as long as the page.
+fn wake_on_navigation(ctx: &egui::Context) {
+    let Some(window) = web_sys::window() else {
+        return;
+    };
+    let ctx = ctx.clone();
+    let wake = Closure::<dyn Fn()>::new(move || ctx.request_repaint());
+    for event in ["hashchange", "popstate"] {
+        if let Err(e) =
+            window.add_event_listener_with_callback(event, wake.as_ref().unchecked_ref())
+        {
+            log::info!("could not listen to {event}: {}", js_error_text(&e));
+        }
+    }
+    wake.forget();
+}
+
 /// Offer `bytes` to the user as a file named `filename` (the browser's download prompt or folder).
 ///
 /// # Errors
@@ -202,6 +221,7 @@ impl WebShell {
             None => ("none".to_owned(), String::new()),
         };
         log::info!("containment: rendering with {backend} ({adapter})");
+        wake_on_navigation(&cc.egui_ctx);
         Self {
             app,
             backend,
@@ -218,7 +238,8 @@ impl WebShell {
 
     /// Keep the page address and the experiment in step: open a fragment the user navigated to
     /// (Back/Forward), and, twice a second, push the experiment's fragment once it changed.
-    fn sync_address(&mut self, now_ms: f64) {
+    /// Returns whether another experiment was opened.
+    fn sync_address(&mut self, now_ms: f64) -> bool {
         let current = fragment();
         if current != self.known_fragment {
             self.known_fragment = current.clone();
@@ -233,16 +254,17 @@ impl WebShell {
                 log::info!("containment: {e}");
             }
             self.link_sync = super::share::LinkSync::default();
-            return;
+            return true;
         }
         if now_ms - self.last_link_check_ms < 500.0 {
-            return;
+            return false;
         }
         self.last_link_check_ms = now_ms;
         if let Some(f) = self.app.link_change(&mut self.link_sync, now_ms / 1000.0) {
             push_fragment(&f);
             self.known_fragment = Some(f);
         }
+        false
     }
 
     /// Frames per second over the last [`FPS_WINDOW_MS`], as the page sees them (0 before two frames).
@@ -331,7 +353,14 @@ impl eframe::App for WebShell {
         {
             self.recent_frame_ms.pop_front();
         }
-        self.sync_address(now_ms);
+        if self.sync_address(now_ms) {
+            // Another experiment was opened after this frame's stepping: run it from the next.
+            ui.ctx().request_repaint();
+        } else if self.link_sync.waiting() {
+            // A paused app draws no frames by itself: come back to write the settled change.
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(600));
+        }
         self.publish(now_ms);
     }
 
