@@ -253,7 +253,7 @@ pub fn errors<const M: usize>(topology: &Topology, x: &NetworkState<'_>, i: usiz
 
 /// The sums of eqs. (3)–(4), the neighbours' values given by arc number and sender.
 #[inline(always)]
-fn errors_from<const M: usize>(
+pub(crate) fn errors_from<const M: usize>(
     topology: &Topology,
     x: &NetworkState<'_>,
     i: usize,

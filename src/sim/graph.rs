@@ -227,6 +227,16 @@ impl Topology {
         self.follower_offsets.get(i).copied().unwrap_or(0)
     }
 
+    /// The scenario edge of follower arc `k` (`None` if out of range).
+    pub fn follower_arc_edge(&self, k: usize) -> Option<usize> {
+        self.follower_arc_edge.get(k).copied()
+    }
+
+    /// The scenario edge of leader arc `k` (`None` if out of range).
+    pub fn leader_arc_edge(&self, k: usize) -> Option<usize> {
+        self.leader_arc_edge.get(k).copied()
+    }
+
     /// Index of follower `i`'s first leader arc.
     #[inline]
     pub fn leader_arc_start(&self, i: usize) -> usize {

@@ -7,6 +7,7 @@
 //! [`disturbance`]; a [`Run`] samples [`metrics`] into a bounded [`recorder`].
 
 pub mod actuator;
+pub mod breakdown;
 pub mod check;
 pub mod controller;
 pub mod current;

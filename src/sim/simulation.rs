@@ -8,6 +8,7 @@
 //! the integrated state.
 
 use super::actuator::Actuator;
+use super::breakdown::{self, Breakdown};
 use super::controller::{self, ControllerSignals, InputsMut, MessagesMut, NetworkState, Round1};
 use super::current::CurrentSpec;
 use super::disturbance::{Disturbance, DisturbanceRng};
@@ -398,6 +399,43 @@ impl Simulation {
         &self.scratch.signals
     }
 
+    /// Follower `i`'s controller evaluation at the current state written out term by term (what
+    /// it hears from each neighbour, e1, ė1, its law's terms, τ, ż), as [`Self::controller_signals`]
+    /// would compute it, but for that follower and its neighbourhood only (`None`: no such follower).
+    pub fn follower_breakdown(&self, i: usize) -> Option<Breakdown> {
+        let t = self.time_secs();
+        let (leader_q, leader_qd) = self.leader_states(t);
+        let (q, qd, z) = self.sys.layout.split(&self.x);
+        let inputs = breakdown::Inputs {
+            topology: &self.sys.topology,
+            laws: &self.sys.laws,
+            state: NetworkState {
+                dim: self.sys.dim,
+                q,
+                qd,
+                z,
+                z_offsets: self.sys.layout.z_offsets(),
+                leader_q: &leader_q,
+                leader_qd: &leader_qd,
+                received: None,
+            },
+            channels: self.sys.channels.as_ref().map(|c| breakdown::ChannelView {
+                channels: c,
+                state: &self.net,
+                stage: Stage {
+                    step: self.step_index,
+                    part: 0,
+                    commit: false,
+                },
+                leaders: &self.sys.leaders,
+            }),
+            channel_specs: &self.sys.channel_specs,
+            stride: self.scratch.signals.message_stride,
+            t_secs: t,
+        };
+        breakdown::evaluate(&inputs, i)
+    }
+
     /// Both rounds at the current state, as the first stage of the next step would see them
     /// (through the channels, without recording anything).
     fn evaluate_controller(&mut self) {
@@ -422,6 +460,11 @@ impl Simulation {
             &mut self.scratch,
             Some((&mut self.net, stage)),
         );
+        // The right-hand side writes ż into the state derivative, not into the signals.
+        let z = self.sys.layout.z();
+        if let Some(z_dot) = self.x_stage.get(z) {
+            self.scratch.signals.z_dot.copy_from_slice(z_dot);
+        }
     }
 
     /// Both rounds at the current state with instant channels.

@@ -69,6 +69,17 @@ pub struct PdLaw {
     diagonal: bool,
 }
 
+impl PdLaw {
+    /// k_p e1 and k_d ė1, so that τ = −k_p e1 − k_d ė1 (for the law and for showing it).
+    #[inline(always)]
+    pub fn terms<const M: usize>(&self, e: &Errors<M>) -> ([f64; M], [f64; M]) {
+        (
+            gains::apply(&self.k_p, self.diagonal, &e.e1),
+            gains::apply(&self.k_d, self.diagonal, &e.e1_dot),
+        )
+    }
+}
+
 impl ControlLaw for PdLaw {
     #[inline(always)]
     fn input<const M: usize>(
@@ -80,8 +91,7 @@ impl ControlLaw for PdLaw {
         tau: &mut [f64; M],
         _z_dot: &mut [f64],
     ) {
-        let p = gains::apply(&self.k_p, self.diagonal, &e.e1);
-        let d = gains::apply(&self.k_d, self.diagonal, &e.e1_dot);
+        let (p, d) = self.terms(e);
         for k in 0..M {
             tau[k] = -p[k] - d[k];
         }

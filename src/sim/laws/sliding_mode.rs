@@ -81,6 +81,24 @@ pub struct SlidingModeLaw {
     diagonal: bool,
 }
 
+impl SlidingModeLaw {
+    /// e2, k_s e2 and β Sgn(e2), so that τ = −k_s e2 − β Sgn(e2) (for the law and for showing it).
+    #[inline(always)]
+    pub fn terms<const M: usize>(&self, e: &Errors<M>) -> ([f64; M], [f64; M], [f64; M]) {
+        let mut e2 = [0.0; M];
+        for k in 0..M {
+            e2[k] = e.e1_dot[k] + self.alpha1 * e.e1[k];
+        }
+        let ks = gains::apply(&self.k_s, self.diagonal, &e2);
+        let beta = head::<M>(&self.beta);
+        let mut switching = [0.0; M];
+        for k in 0..M {
+            switching[k] = beta[k] * sgn(e2[k]);
+        }
+        (e2, ks, switching)
+    }
+}
+
 impl ControlLaw for SlidingModeLaw {
     #[inline(always)]
     fn input<const M: usize>(
@@ -92,14 +110,9 @@ impl ControlLaw for SlidingModeLaw {
         tau: &mut [f64; M],
         _z_dot: &mut [f64],
     ) {
-        let mut e2 = [0.0; M];
+        let (_, ks, switching) = self.terms(e);
         for k in 0..M {
-            e2[k] = e.e1_dot[k] + self.alpha1 * e.e1[k];
-        }
-        let ks = gains::apply(&self.k_s, self.diagonal, &e2);
-        let beta = head::<M>(&self.beta);
-        for k in 0..M {
-            tau[k] = -ks[k] - beta[k] * sgn(e2[k]);
+            tau[k] = -ks[k] - switching[k];
         }
     }
 

@@ -100,6 +100,21 @@ enum Source {
     Held,
 }
 
+/// Where the value an arc delivers at a stage comes from (for showing it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Delivery {
+    /// The sender's value now (an instant channel).
+    Live,
+    /// What the sender had at `at_secs` (a delay: interpolated between the two step instants
+    /// around it; 0 before t = d, the initial value).
+    Sent {
+        /// When it was sent [s].
+        at_secs: f64,
+    },
+    /// What the receiver holds: the last message that got through a loss or sampling gate.
+    Held,
+}
+
 /// Where t − d falls for a stage at t_k + c·dt: step instant `k + offset` plus `frac` of a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Delay {
@@ -407,66 +422,107 @@ impl Channels {
         leaders: &[LeaderTrajectory],
         out: &mut Received,
     ) {
-        let (m, p) = (self.dim, self.packet());
+        let m = self.dim;
         let latest = st.history.latest();
-        for (k, a) in self.follower.iter().enumerate() {
-            let j = a.sender;
+        for k in 0..self.follower.len() {
             let (oq, oqd) = (
                 &mut out.fq[k * m..(k + 1) * m],
                 &mut out.fqd[k * m..(k + 1) * m],
             );
-            let live_q = live.q.get(j * m..(j + 1) * m);
-            let live_qd = live.qd.get(j * m..(j + 1) * m);
-            match a.source(stage, latest) {
-                Source::Frame(base, frac)
-                    if st.history.read(base, frac, j, Part::Q, oq)
-                        && st.history.read(base, frac, j, Part::Qd, oqd) => {}
-                Source::Live | Source::Frame(..) => {
-                    copy(oq, live_q);
-                    copy(oqd, live_qd);
-                }
-                Source::Held => {
-                    let h = st.held_follower.get(a.slot * p..(a.slot + 1) * p);
-                    copy(oq, h.map(|h| &h[..m]));
-                    copy(oqd, h.map(|h| &h[m..2 * m]));
-                }
-            }
+            self.follower_state(st, stage, latest, k, live, oq, oqd);
         }
-        for (k, a) in self.leader.iter().enumerate() {
-            let l = a.sender;
+        for k in 0..self.leader.len() {
             let (oq, oqd) = (
                 &mut out.lq[k * m..(k + 1) * m],
                 &mut out.lqd[k * m..(k + 1) * m],
             );
-            match a.source(stage, latest) {
-                Source::Live => {
-                    copy(oq, live.leader_q.get(l * m..(l + 1) * m));
-                    copy(oqd, live.leader_qd.get(l * m..(l + 1) * m));
-                }
-                // A leader's path is closed-form: evaluated at the two step instants and blended
-                // as a follower's frames are.
-                Source::Frame(base, frac) => match leaders.get(l) {
-                    Some(traj) => {
-                        let at = |k: i64| k.max(0) as f64 * self.dt;
-                        traj.eval(at(base), oq, oqd);
-                        if frac > 0.0 {
-                            let (mut q1, mut qd1) =
-                                ([0.0; super::models::MAX_DIM], [0.0; super::models::MAX_DIM]);
-                            traj.eval(at(base + 1), &mut q1[..m], &mut qd1[..m]);
-                            blend(oq, &q1[..m], frac);
-                            blend(oqd, &qd1[..m], frac);
-                        }
+            self.leader_state(st, stage, latest, k, live, leaders, oq, oqd);
+        }
+    }
+
+    /// The q, q̇ follower arc `k` delivers at `stage` (`latest`: the history's newest frame).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn follower_state(
+        &self,
+        st: &NetState,
+        stage: Stage,
+        latest: Option<u64>,
+        k: usize,
+        live: Live<'_>,
+        oq: &mut [f64],
+        oqd: &mut [f64],
+    ) {
+        let (m, p) = (self.dim, self.packet());
+        let Some(a) = self.follower.get(k) else {
+            return;
+        };
+        let j = a.sender;
+        let live_q = live.q.get(j * m..(j + 1) * m);
+        let live_qd = live.qd.get(j * m..(j + 1) * m);
+        match a.source(stage, latest) {
+            Source::Frame(base, frac)
+                if st.history.read(base, frac, j, Part::Q, oq)
+                    && st.history.read(base, frac, j, Part::Qd, oqd) => {}
+            Source::Live | Source::Frame(..) => {
+                copy(oq, live_q);
+                copy(oqd, live_qd);
+            }
+            Source::Held => {
+                let h = st.held_follower.get(a.slot * p..(a.slot + 1) * p);
+                copy(oq, h.map(|h| &h[..m]));
+                copy(oqd, h.map(|h| &h[m..2 * m]));
+            }
+        }
+    }
+
+    /// The q, q̇ leader arc `k` delivers at `stage`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn leader_state(
+        &self,
+        st: &NetState,
+        stage: Stage,
+        latest: Option<u64>,
+        k: usize,
+        live: Live<'_>,
+        leaders: &[LeaderTrajectory],
+        oq: &mut [f64],
+        oqd: &mut [f64],
+    ) {
+        let m = self.dim;
+        let Some(a) = self.leader.get(k) else {
+            return;
+        };
+        let l = a.sender;
+        match a.source(stage, latest) {
+            Source::Live => {
+                copy(oq, live.leader_q.get(l * m..(l + 1) * m));
+                copy(oqd, live.leader_qd.get(l * m..(l + 1) * m));
+            }
+            // A leader's path is closed-form: evaluated at the two step instants and blended
+            // as a follower's frames are.
+            Source::Frame(base, frac) => match leaders.get(l) {
+                Some(traj) => {
+                    let at = |k: i64| k.max(0) as f64 * self.dt;
+                    traj.eval(at(base), oq, oqd);
+                    if frac > 0.0 {
+                        let (mut q1, mut qd1) =
+                            ([0.0; super::models::MAX_DIM], [0.0; super::models::MAX_DIM]);
+                        traj.eval(at(base + 1), &mut q1[..m], &mut qd1[..m]);
+                        blend(oq, &q1[..m], frac);
+                        blend(oqd, &qd1[..m], frac);
                     }
-                    None => {
-                        oq.fill(0.0);
-                        oqd.fill(0.0);
-                    }
-                },
-                Source::Held => {
-                    let h = st.held_leader.get(a.slot * 2 * m..(a.slot + 1) * 2 * m);
-                    copy(oq, h.map(|h| &h[..m]));
-                    copy(oqd, h.map(|h| &h[m..]));
                 }
+                None => {
+                    oq.fill(0.0);
+                    oqd.fill(0.0);
+                }
+            },
+            Source::Held => {
+                let h = st.held_leader.get(a.slot * 2 * m..(a.slot + 1) * 2 * m);
+                copy(oq, h.map(|h| &h[..m]));
+                copy(oqd, h.map(|h| &h[m..]));
             }
         }
     }
@@ -474,21 +530,92 @@ impl Channels {
     /// Fill the messages each receiver gets at `stage` (round 2's inputs), `messages` being what
     /// every follower transmits at this stage.
     pub fn receive_messages(&self, st: &NetState, stage: Stage, messages: &[f64], out: &mut [f64]) {
-        let (m, s, p) = (self.dim, self.stride, self.packet());
+        let s = self.stride;
         let latest = st.history.latest();
         for (k, a) in self.follower.iter().enumerate() {
             let j = a.sender;
             let o = &mut out[k * s..(k + 1) * s];
-            match a.source(stage, latest) {
-                Source::Frame(base, frac) if st.history.read(base, frac, j, Part::Message, o) => {}
-                Source::Live | Source::Frame(..) => copy(o, messages.get(j * s..(j + 1) * s)),
-                Source::Held => copy(
-                    o,
-                    st.held_follower
-                        .get(a.slot * p..(a.slot + 1) * p)
-                        .map(|h| &h[2 * m..]),
-                ),
-            }
+            self.follower_message(st, stage, latest, k, messages.get(j * s..(j + 1) * s), o);
+        }
+    }
+
+    /// The message follower arc `k` delivers at `stage`, `live` being what its sender transmits now.
+    #[inline(always)]
+    fn follower_message(
+        &self,
+        st: &NetState,
+        stage: Stage,
+        latest: Option<u64>,
+        k: usize,
+        live: Option<&[f64]>,
+        o: &mut [f64],
+    ) {
+        let (m, p) = (self.dim, self.packet());
+        let Some(a) = self.follower.get(k) else {
+            return;
+        };
+        match a.source(stage, latest) {
+            Source::Frame(base, frac)
+                if st.history.read(base, frac, a.sender, Part::Message, o) => {}
+            Source::Live | Source::Frame(..) => copy(o, live),
+            Source::Held => copy(
+                o,
+                st.held_follower
+                    .get(a.slot * p..(a.slot + 1) * p)
+                    .map(|h| &h[2 * m..]),
+            ),
+        }
+    }
+
+    /// What follower arc `k` delivers at `stage`: q and q̇ into `oq`, `oqd` and, given its
+    /// sender's message now (`live_message`), the message into `om`; and where they come from.
+    /// For showing one follower's equations without evaluating the whole network.
+    #[allow(clippy::too_many_arguments)]
+    pub fn follower_arc(
+        &self,
+        st: &NetState,
+        stage: Stage,
+        k: usize,
+        live: Live<'_>,
+        oq: &mut [f64],
+        oqd: &mut [f64],
+        live_message: Option<&[f64]>,
+        om: &mut [f64],
+    ) -> Delivery {
+        let latest = st.history.latest();
+        self.follower_state(st, stage, latest, k, live, oq, oqd);
+        self.follower_message(st, stage, latest, k, live_message, om);
+        self.follower
+            .get(k)
+            .map_or(Delivery::Live, |a| self.delivery(a, stage, latest))
+    }
+
+    /// What leader arc `k` delivers at `stage` (q, q̇ into `oq`, `oqd`) and where it comes from.
+    #[allow(clippy::too_many_arguments)]
+    pub fn leader_arc(
+        &self,
+        st: &NetState,
+        stage: Stage,
+        k: usize,
+        live: Live<'_>,
+        leaders: &[LeaderTrajectory],
+        oq: &mut [f64],
+        oqd: &mut [f64],
+    ) -> Delivery {
+        let latest = st.history.latest();
+        self.leader_state(st, stage, latest, k, live, leaders, oq, oqd);
+        self.leader
+            .get(k)
+            .map_or(Delivery::Live, |a| self.delivery(a, stage, latest))
+    }
+
+    fn delivery(&self, a: &ArcChannel, stage: Stage, latest: Option<u64>) -> Delivery {
+        match a.source(stage, latest) {
+            Source::Live => Delivery::Live,
+            Source::Frame(base, frac) => Delivery::Sent {
+                at_secs: ((base as f64 + frac) * self.dt).max(0.0),
+            },
+            Source::Held => Delivery::Held,
         }
     }
 

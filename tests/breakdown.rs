@@ -1,0 +1,215 @@
+//! One follower's controller evaluation written out term by term (`Simulation::follower_breakdown`,
+//! the app's Equations tab): its numbers are the whole-network evaluation's, and its rows add up.
+
+use containment::sim::breakdown::{Breakdown, LawTerms};
+use containment::sim::laws::LawSpec;
+use containment::sim::network::Delivery;
+use containment::sim::presets::{self, SwarmSpec};
+use containment::sim::{Scenario, Simulation};
+
+fn stepped(s: &Scenario, steps: usize) -> Simulation {
+    let mut sim = Simulation::new(s).expect("valid scenario");
+    for _ in 0..steps {
+        sim.step().expect("steps");
+    }
+    sim
+}
+
+/// |a − b| ≤ 1e-12 · max(1, |b|), entry by entry.
+fn close(a: &[f64], b: &[f64], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-12 * y.abs().max(1.0),
+            "{what}[{k}]: written-out {x} vs {y}"
+        );
+    }
+}
+
+/// Σ of the rows, in the order shown, added to `start`.
+fn sum<'a>(start: &[f64], rows: impl Iterator<Item = &'a Vec<f64>>) -> Vec<f64> {
+    let mut acc = start.to_vec();
+    for r in rows {
+        for (a, x) in acc.iter_mut().zip(r) {
+            *a += x;
+        }
+    }
+    acc
+}
+
+/// Checks every follower's breakdown against the whole-network evaluation of the same state, and
+/// that each written-out sum gives its total.
+fn check_all(sim: &mut Simulation) -> Vec<Breakdown> {
+    let (m, nf) = (sim.dim(), sim.num_followers());
+    let sig = sim.controller_signals().clone();
+    let mut out = Vec::new();
+    for i in 0..nf {
+        let b = sim.follower_breakdown(i).expect("follower exists");
+        let r = i * m..(i + 1) * m;
+        // The same functions on the same inputs: the very same bits.
+        assert_eq!(b.tau, sig.tau[r.clone()], "τ of follower {i}");
+        assert_eq!(b.e1, sig.e1[r.clone()], "e1 of follower {i}");
+        assert_eq!(b.e1_dot, sig.e1_dot[r.clone()], "ė1 of follower {i}");
+        let z = sim.layout().z_of(i);
+        assert_eq!(b.z_dot, sig.z_dot[z], "ż of follower {i}");
+        // Eq. (3): e1_i = Σ_j a_ij (q_i − q_j) + Σ_l a_il (q_i − q_l), one row per neighbour.
+        let zero = vec![0.0; m];
+        let e1 = sum(
+            &zero,
+            b.followers.iter().chain(&b.leaders).map(|n| &n.e1_term),
+        );
+        close(&e1, &b.e1, "Σ a_ij (q_i − q_j)");
+        let e1d = sum(
+            &zero,
+            b.followers.iter().chain(&b.leaders).map(|n| &n.e1_dot_term),
+        );
+        close(&e1d, &b.e1_dot, "Σ a_ij (q̇_i − q̇_j)");
+        match &b.terms {
+            LawTerms::Paper {
+                nu,
+                leader_tau,
+                leader_nu_dot,
+                rows,
+                ..
+            } => {
+                // Eq. (8): τ_i = −b_i s_i + ν_i + Σ_j a_ij (s_j − s_i).
+                let start: Vec<f64> = leader_tau.iter().zip(nu).map(|(a, n)| a + n).collect();
+                close(
+                    &sum(&start, rows.iter().map(|r| &r.tau_term)),
+                    &sig.tau[r.clone()],
+                    "eq. (8)",
+                );
+                // Eq. (9): ν̇_i = −b_i p_i + Σ_j a_ij (p_j − p_i).
+                close(
+                    &sum(leader_nu_dot, rows.iter().map(|r| &r.nu_dot_term)),
+                    &b.z_dot,
+                    "eq. (9)",
+                );
+                assert_eq!(rows.len(), b.followers.len());
+                assert_eq!(nu.as_slice(), sim.follower_internal(i));
+            }
+            LawTerms::Pd { kp_e1, kd_e1_dot } => {
+                let tau: Vec<f64> = kp_e1.iter().zip(kd_e1_dot).map(|(p, d)| -p - d).collect();
+                close(&tau, &sig.tau[r.clone()], "τ = −k_p e1 − k_d ė1");
+            }
+            LawTerms::SlidingMode {
+                ks_e2, switching, ..
+            } => {
+                let tau: Vec<f64> = ks_e2.iter().zip(switching).map(|(k, s)| -k - s).collect();
+                close(&tau, &sig.tau[r.clone()], "τ = −k_s e2 − β Sgn(e2)");
+            }
+        }
+        // The rows are the follower's neighbours in the graph, with their weights.
+        let t = sim.topology();
+        let fj: Vec<(usize, f64)> = b.followers.iter().map(|n| (n.index, n.weight)).collect();
+        assert_eq!(fj, t.follower_neighbors(i));
+        let lj: Vec<(usize, f64)> = b.leaders.iter().map(|n| (n.index, n.weight)).collect();
+        assert_eq!(lj, t.leader_neighbors(i));
+        out.push(b);
+    }
+    out
+}
+
+#[test]
+fn paper_breakdown_is_the_controllers_evaluation_and_its_rows_sum_to_tau() {
+    // Eqs. (3), (8), (9) written out for each follower of the paper's scenario, 1.5 s in.
+    let mut sim = stepped(&presets::paper(), 1500);
+    let all = check_all(&mut sim);
+    assert!(all.iter().all(|b| b.followers.len() == 2), "a ring");
+    let live = all
+        .iter()
+        .flat_map(|b| b.followers.iter().chain(&b.leaders))
+        .all(|n| n.delivery == Delivery::Live);
+    assert!(live, "instant channels deliver live values");
+}
+
+#[test]
+fn delayed_lossy_and_switched_channels_show_what_was_received() {
+    // Through a 50 ms delay, a lossy edge, a sampled edge and an edge switched off, the written-out
+    // terms use the received values and still equal the controller's evaluation.
+    let mut s = presets::paper_delay();
+    s.edges[0].loss_probability = Some(0.5);
+    s.edges[1].sample_rate_hz = Some(20.0);
+    s.edges[2].down = vec![[0.1, 10.0]];
+    let mut sim = stepped(&s, 300);
+    let t = sim.time_secs();
+    let all = check_all(&mut sim);
+    let delayed = all
+        .iter()
+        .flat_map(|b| &b.followers)
+        .filter(|n| n.channel.loss_probability == 0.0 && n.channel.sample_rate_hz.is_none())
+        .collect::<Vec<_>>();
+    assert!(!delayed.is_empty());
+    for n in delayed {
+        match n.delivery {
+            Delivery::Sent { at_secs } => {
+                assert!(
+                    (at_secs - (t - 0.05)).abs() < 1e-9,
+                    "sent at {at_secs}, t = {t}"
+                )
+            }
+            d => panic!("a delayed arc delivered {d:?}"),
+        }
+    }
+    // The received q_j is not the sender's q_j now.
+    let b = &all[1];
+    let n = &b.followers[0];
+    assert_ne!(n.q.as_slice(), sim.follower_q(n.index));
+    // An edge switched off is a row of weight 0.
+    assert!(
+        all.iter()
+            .flat_map(|b| &b.followers)
+            .any(|n| n.weight == 0.0)
+    );
+    assert!(
+        all.iter()
+            .flat_map(|b| &b.leaders)
+            .all(|n| n.delivery == Delivery::Live)
+    );
+}
+
+#[test]
+fn baseline_laws_show_their_own_terms() {
+    // Every follower on PD, then on sliding mode (a paper-law follower may not hear a baseline
+    // neighbour: validation refuses the mix), and on the delayed ring too.
+    for preset in [presets::paper(), presets::paper_delay()] {
+        let mut sim = Simulation::new(&preset).expect("valid");
+        let m = sim.dim();
+        sim.set_law(None, LawSpec::default_of("pd", m).expect("pd"))
+            .expect("pd law");
+        for _ in 0..400 {
+            sim.step().expect("steps");
+        }
+        let all = check_all(&mut sim);
+        assert!(all.iter().all(|b| matches!(b.terms, LawTerms::Pd { .. })));
+        assert!(all.iter().all(|b| b.z_dot.is_empty()));
+        sim.set_law(None, LawSpec::default_of("sliding_mode", m).expect("sm"))
+            .expect("sm law");
+        for _ in 0..400 {
+            sim.step().expect("steps");
+        }
+        let all = check_all(&mut sim);
+        assert!(
+            all.iter()
+                .all(|b| matches!(b.terms, LawTerms::SlidingMode { .. }))
+        );
+    }
+}
+
+#[test]
+fn a_directed_ring_and_a_large_swarm() {
+    // One-way arcs (L_B not symmetric), and one follower of 3,000 without evaluating the others.
+    let mut sim = stepped(&presets::paper_directed(), 200);
+    let all = check_all(&mut sim);
+    assert!(all.iter().all(|b| b.followers.len() == 1));
+    let spec = SwarmSpec {
+        followers: 3000,
+        ..SwarmSpec::default()
+    };
+    let mut sim = stepped(&spec.build().expect("swarm"), 3);
+    let m = sim.dim();
+    let b = sim.follower_breakdown(1234).expect("follower");
+    let tau = sim.controller_signals().tau[1234 * m..1235 * m].to_vec();
+    assert_eq!(b.tau, tau);
+    assert!(sim.follower_breakdown(3000).is_none());
+}
