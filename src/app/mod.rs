@@ -10,6 +10,7 @@
 
 pub mod build;
 pub mod compare;
+pub mod equations;
 pub mod files;
 pub mod gains;
 mod panels;
@@ -92,6 +93,8 @@ pub enum SideTab {
     Sweep,
     /// The followers' plants (AUV parameters, current, actuator), edited by re-simulating.
     Vehicle,
+    /// One follower's eqs. (3)–(9) (or its baseline law) written out with the current numbers.
+    Equations,
 }
 
 impl Default for UiSettings {
@@ -155,6 +158,8 @@ pub struct ContainmentApp {
     sweep: sweep::SweepPanel,
     /// The Vehicle tab's target and draft.
     vehicle: vehicle::VehiclePanel,
+    /// The Equations tab's follower and coordinate.
+    equations: equations::EquationsPanel,
 }
 
 impl ContainmentApp {
@@ -265,6 +270,7 @@ impl ContainmentApp {
             stopped: None,
             sweep: sweep::SweepPanel::default(),
             vehicle: vehicle::VehiclePanel::default(),
+            equations: equations::EquationsPanel::default(),
         }
     }
 

@@ -333,6 +333,11 @@ impl ContainmentApp {
                 SideTab::Vehicle,
                 RichText::new("Vehicle").strong(),
             );
+            ui.selectable_value(
+                &mut self.settings.side_tab,
+                SideTab::Equations,
+                RichText::new("Equations").strong(),
+            );
         });
         ui.separator();
         egui::ScrollArea::vertical()
@@ -360,6 +365,7 @@ impl ContainmentApp {
                 SideTab::Scenario => self.scenario_tab(ui),
                 SideTab::Sweep => self.sweep_tab(ui),
                 SideTab::Vehicle => self.vehicle_tab(ui),
+                SideTab::Equations => self.equations_tab(ui),
                 SideTab::Compare => {
                     let was = self.compare.is_active();
                     let refused = self.compare.error.clone();
