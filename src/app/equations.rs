@@ -46,12 +46,33 @@ pub fn cell_text(v: &[f64], ks: &[usize]) -> String {
         .join("\n")
 }
 
-/// The unit of coordinate `name` of q and of τ.
-fn units(name: &str) -> (&'static str, &'static str) {
-    match name {
-        "x" | "y" | "z" => ("m", "N"),
-        _ => ("rad", "N·m"),
-    }
+/// What a table's numbers measure, for its unit column.
+#[derive(Clone, Copy)]
+enum Unit {
+    /// q, e1: m or rad.
+    Q,
+    /// q̇, ė1, e2: m/s or rad/s.
+    Qd,
+    /// τ, s, ν: N or N·m.
+    Tau,
+    /// ν̇, p: N/s or N·m/s.
+    TauRate,
+}
+
+/// Coordinate `name` with its unit, e.g. "x [m]", "roll [N·m]".
+fn with_unit(name: &str, unit: Unit) -> String {
+    let linear = matches!(name, "x" | "y" | "z");
+    let u = match (unit, linear) {
+        (Unit::Q, true) => "m",
+        (Unit::Q, false) => "rad",
+        (Unit::Qd, true) => "m/s",
+        (Unit::Qd, false) => "rad/s",
+        (Unit::Tau, true) => "N",
+        (Unit::Tau, false) => "N·m",
+        (Unit::TauRate, true) => "N/s",
+        (Unit::TauRate, false) => "N·m/s",
+    };
+    format!("{name} [{u}]")
 }
 
 fn mono(s: impl Into<String>) -> RichText {
@@ -76,6 +97,9 @@ fn delivery_text(d: Delivery, t_secs: f64) -> String {
 struct Sum<'a> {
     id: &'a str,
     ks: &'a [usize],
+    /// The coordinate names of q (all m).
+    names: &'a [&'a str],
+    unit: Unit,
     /// Column titles after the first ("term" names) column.
     header: &'a [&'a str],
 }
@@ -87,11 +111,22 @@ impl Sum<'_> {
             .spacing([10.0, 3.0])
             .show(ui, |ui| {
                 ui.label(RichText::new("").small());
+                ui.label(RichText::new("").small());
                 for h in self.header {
                     ui.label(RichText::new(theme::plain(h)).small().strong());
                 }
                 ui.end_row();
-                let mut rows = Rows { ui, ks: self.ks };
+                let units = self
+                    .ks
+                    .iter()
+                    .map(|&k| with_unit(self.names.get(k).copied().unwrap_or("?"), self.unit))
+                    .collect::<Vec<_>>()
+                    .join("\n");
+                let mut rows = Rows {
+                    ui,
+                    ks: self.ks,
+                    units: theme::plain(&units),
+                };
                 body(&mut rows);
             });
     }
@@ -100,6 +135,8 @@ impl Sum<'_> {
 struct Rows<'a, 'b> {
     ui: &'a mut egui::Ui,
     ks: &'b [usize],
+    /// The unit column's text (one line per coordinate shown).
+    units: String,
 }
 
 impl Rows<'_, '_> {
@@ -109,6 +146,7 @@ impl Rows<'_, '_> {
         if let Some(a) = access {
             let _ = r.accessible_name(a);
         }
+        self.ui.label(RichText::new(&self.units).monospace().weak());
         for c in cells {
             match c {
                 Cell::Text(t) => {
@@ -128,6 +166,7 @@ impl Rows<'_, '_> {
     /// The total row, strong.
     fn total(&mut self, name: &str, pad: usize, v: &[f64], access: &str) {
         self.ui.label(mono(theme::plain(name)).strong());
+        self.ui.label(RichText::new(&self.units).monospace().weak());
         for _ in 0..pad {
             self.ui.label("");
         }
@@ -208,15 +247,8 @@ impl ContainmentApp {
             return;
         };
         let ks: Vec<usize> = component.map_or_else(|| (0..m).collect(), |k| vec![k]);
-        let comp_names: Vec<String> = ks
-            .iter()
-            .map(|&k| {
-                let n = names.get(k).copied().unwrap_or("?");
-                let (uq, ut) = units(n);
-                format!("{n} [{uq}; τ in {ut}]")
-            })
-            .collect();
         let name = name_of(i);
+        let own_row = format!("i = {name}");
         let scrubbed = self.scrub.is_some();
         ui.label(
             RichText::new(format!(
@@ -232,8 +264,7 @@ impl ContainmentApp {
         );
         ui.label(
             RichText::new(format!(
-                "Each cell lists {} — the state of the next step's first stage, computed with the controller's own functions for {name} and its neighbours.",
-                comp_names.join(", ")
+                "At the state the next step starts from; computed with the controller's own functions for {name} and its neighbours. Each row adds its term; the bold row is the sum."
             ))
             .small()
             .weak(),
@@ -291,13 +322,19 @@ impl ContainmentApp {
             ))
             .strong(),
         );
-        ui.label(mono(format!("q_i =\n{}", cell_text(&b.q, &ks))));
         Sum {
             id: "eq3",
+            names: &names,
+            unit: Unit::Q,
             ks: &ks,
             header: &header_q,
         }
         .show(ui, |r| {
+            r.row(
+                &own_row,
+                None,
+                &[Cell::Text(String::new()), Cell::Vector(&b.q)],
+            );
             for (who, n) in &neighbours {
                 r.row(
                     who,
@@ -314,16 +351,19 @@ impl ContainmentApp {
         });
         ui.add_space(4.0);
         ui.label(RichText::new(theme::plain("ė1_i = Σ_j a_ij (q̇_i − q̇_j)")).strong());
-        ui.label(mono(theme::plain(&format!(
-            "q̇_i =\n{}",
-            cell_text(&b.qd, &ks)
-        ))));
         Sum {
             id: "eq3dot",
+            names: &names,
+            unit: Unit::Qd,
             ks: &ks,
             header: &header_qd,
         }
         .show(ui, |r| {
+            r.row(
+                &own_row,
+                None,
+                &[Cell::Text(String::new()), Cell::Vector(&b.qd)],
+            );
             for (who, n) in &neighbours {
                 r.row(
                     who,
@@ -364,6 +404,8 @@ impl ContainmentApp {
                 );
                 Sum {
                     id: "eq5",
+                    names: &names,
+                    unit: Unit::Qd,
                     ks: &ks,
                     header: &["value"],
                 }
@@ -383,6 +425,8 @@ impl ContainmentApp {
                 );
                 Sum {
                     id: "eq_sp",
+                    names: &names,
+                    unit: Unit::Tau,
                     ks: &ks,
                     header: &["value"],
                 }
@@ -403,6 +447,8 @@ impl ContainmentApp {
                 }
                 Sum {
                     id: "eq8",
+                    names: &names,
+                    unit: Unit::Tau,
                     ks: &ks,
                     header: &h8,
                 }
@@ -458,6 +504,8 @@ impl ContainmentApp {
                 }
                 Sum {
                     id: "eq9",
+                    names: &names,
+                    unit: Unit::TauRate,
                     ks: &ks,
                     header: &h9,
                 }
@@ -501,6 +549,8 @@ impl ContainmentApp {
                 let (p, d) = (neg(kp_e1), neg(kd_e1_dot));
                 Sum {
                     id: "eq_pd",
+                    names: &names,
+                    unit: Unit::Tau,
                     ks: &ks,
                     header: &["value"],
                 }
@@ -529,6 +579,8 @@ impl ContainmentApp {
                 );
                 Sum {
                     id: "eq_sm5",
+                    names: &names,
+                    unit: Unit::Qd,
                     ks: &ks,
                     header: &["value"],
                 }
@@ -552,6 +604,8 @@ impl ContainmentApp {
                 let (k, sw) = (neg(ks_e2), neg(switching));
                 Sum {
                     id: "eq_sm",
+                    names: &names,
+                    unit: Unit::Tau,
                     ks: &ks,
                     header: &["value"],
                 }
