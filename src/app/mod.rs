@@ -10,6 +10,7 @@
 
 pub mod build;
 pub mod compare;
+pub mod equations;
 pub mod files;
 pub mod gains;
 mod panels;
@@ -93,6 +94,8 @@ pub enum SideTab {
     Sweep,
     /// The followers' plants (AUV parameters, current, actuator), edited by re-simulating.
     Vehicle,
+    /// One follower's eqs. (3)–(9) (or its baseline law) written out with the current numbers.
+    Equations,
 }
 
 impl Default for UiSettings {
@@ -166,6 +169,8 @@ pub struct ContainmentApp {
     minimal: bool,
     /// The last link copied (tests and the status read it; the clipboard may be unavailable).
     last_link: Option<String>,
+    /// The Equations tab's follower and coordinate.
+    equations: equations::EquationsPanel,
 }
 
 impl ContainmentApp {
@@ -294,6 +299,7 @@ impl ContainmentApp {
             stopped: None,
             sweep: sweep::SweepPanel::default(),
             vehicle: vehicle::VehiclePanel::default(),
+            equations: equations::EquationsPanel::default(),
         }
     }
 
