@@ -27,6 +27,7 @@ cargo test --test app_compare
 cargo test --test app_sweep
 cargo test --test app_vehicle
 cargo test --test app_network
+cargo test --test app_learn
 step "one hour of simulated time, memory bounded (counting allocator)"
 cargo test --test long_run
 step "native app under Xvfb"

@@ -1,9 +1,11 @@
 //! Turning a run (live, or a scrubbed sample) into the plain [`Scene3d`] the 3D view draws.
 //! Work is bounded for large networks: trails are downsampled to a fixed number of points, and
 //! above [`MAX_TRAILS`] followers only every k-th follower gets a trail and an equilibrium ring.
-//! The optional force arrows (buoyancy, current) are built in [`arrows`].
+//! The optional force arrows (buoyancy, current) are built in [`arrows`], the Learn tour's
+//! highlights in [`highlight`].
 
 pub mod arrows;
+pub mod highlight;
 
 use super::scene::{BodyShape, FollowerDraw, Polyline, Scene3d};
 use super::theme;

@@ -12,6 +12,7 @@ pub mod build;
 pub mod compare;
 pub mod files;
 pub mod gains;
+pub mod learn;
 mod panels;
 pub mod plots;
 pub mod scene;
@@ -92,6 +93,8 @@ pub enum SideTab {
     Sweep,
     /// The followers' plants (AUV parameters, current, actuator), edited by re-simulating.
     Vehicle,
+    /// The guided tour of the paper ([`learn`]).
+    Learn,
 }
 
 impl Default for UiSettings {
@@ -155,6 +158,8 @@ pub struct ContainmentApp {
     sweep: sweep::SweepPanel,
     /// The Vehicle tab's target and draft.
     vehicle: vehicle::VehiclePanel,
+    /// The Learn tour: its step and the view's highlight.
+    learn: learn::Tour,
 }
 
 impl ContainmentApp {
@@ -265,6 +270,7 @@ impl ContainmentApp {
             stopped: None,
             sweep: sweep::SweepPanel::default(),
             vehicle: vehicle::VehiclePanel::default(),
+            learn: learn::Tour::default(),
         }
     }
 

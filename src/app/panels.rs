@@ -294,6 +294,12 @@ impl ContainmentApp {
         ui.horizontal_wrapped(|ui| {
             ui.selectable_value(
                 &mut self.settings.side_tab,
+                SideTab::Learn,
+                RichText::new("Learn").strong(),
+            )
+            .on_hover_text("A guided tour of the paper, one step at a time");
+            ui.selectable_value(
+                &mut self.settings.side_tab,
                 SideTab::Gains,
                 RichText::new("Gains (live)").strong(),
             );
@@ -352,6 +358,7 @@ impl ContainmentApp {
                     }
                 }
                 SideTab::Topology => {
+                    self.topo.set_focus(self.learn.focus());
                     let check = self.check.as_ref();
                     if topology::topology_ui(ui, &mut self.run, &mut self.topo, check, dark) {
                         self.check_dirty = true;
@@ -360,6 +367,7 @@ impl ContainmentApp {
                 SideTab::Scenario => self.scenario_tab(ui),
                 SideTab::Sweep => self.sweep_tab(ui),
                 SideTab::Vehicle => self.vehicle_tab(ui),
+                SideTab::Learn => self.learn_tab(ui),
                 SideTab::Compare => {
                     let was = self.compare.is_active();
                     let refused = self.compare.error.clone();
@@ -506,6 +514,7 @@ impl ContainmentApp {
                 .strong(),
             );
         }
+        self.highlight_legend(ui);
         if !gpu {
             ui.checkbox(&mut self.settings.view3d.forces, "Forces");
         }
@@ -531,6 +540,10 @@ impl ContainmentApp {
                 .extend(build::arrows::force_arrows(&self.run, at));
         }
         self.compare.add_to_scene(&mut scene, self.scrub);
+        if let Some(h) = self.learn.highlight() {
+            let lines = build::highlight::polylines(&self.run, at, h, self.settings.dark);
+            scene.polylines.extend(lines);
+        }
         scene
     }
 

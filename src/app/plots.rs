@@ -5,6 +5,7 @@
 //! percentile and maximum instead of per-follower lines (memoised per sample in [`PlotCache`]),
 //! so the number of lines never grows with the swarm.
 
+pub mod e2;
 pub mod effort;
 
 use super::theme;
@@ -140,6 +141,8 @@ pub enum PlotTab {
     Overview,
     /// e1 per coordinate (Fig. 4).
     E1,
+    /// ‖e1_i‖ and the filtered error ‖e2_i‖ = ‖ė1_i + α1 e1_i‖ per follower (eqs. 3–5).
+    E2,
     /// ‖force‖ and ‖moment‖ (Fig. 5).
     Effort,
     /// Compare mode: ‖E1‖, hull distance and effort, one colour per variant.
@@ -510,6 +513,7 @@ pub fn plots_ui(
         }
         ui.selectable_value(&mut settings.tab, PlotTab::Overview, "Overview");
         ui.selectable_value(&mut settings.tab, PlotTab::E1, "e1 per coordinate (Fig. 4)");
+        ui.selectable_value(&mut settings.tab, PlotTab::E2, "e1 and e2");
         ui.selectable_value(&mut settings.tab, PlotTab::Effort, "Effort (Fig. 5)");
         ui.separator();
         ui.label("Window");
@@ -570,7 +574,7 @@ pub fn plots_ui(
         if followers.is_empty() {
             ui.label(egui::RichText::new("none selected").small().weak());
         }
-        if summary && !matches!(settings.tab, PlotTab::E1) {
+        if summary && !matches!(settings.tab, PlotTab::E1 | PlotTab::E2) {
             ui.label(
                 egui::RichText::new(format!(
                     "· hull distance and effort over all {nf} followers: median, 90th percentile (orange), max (red)"
@@ -757,6 +761,38 @@ pub fn plots_ui(
                     }
                 });
             }
+        }
+        PlotTab::E2 => {
+            let size = cell(2, 1);
+            let e1_spec = PlotSpec {
+                id: "e1_follower",
+                title: "‖e1,i‖ per follower, eq. (3) (log scale)",
+                y_label: "‖e1,i‖",
+                log: true,
+            };
+            let e2_spec = PlotSpec {
+                id: "e2_follower",
+                title: "‖e2,i‖ = ‖ė1,i + α1 e1,i‖ per follower (log scale)",
+                y_label: "‖e2,i‖",
+                log: true,
+            };
+            // NaN (no such follower, or a law without α1) is left out, not drawn at the floor.
+            let log = |v: f64| {
+                if v.is_finite() {
+                    log10_clamped(v)
+                } else {
+                    f64::NAN
+                }
+            };
+            let e1 = per_follower(MAX_POINTS, &|s: &Sample, i| {
+                s.e1.get(i * m..(i + 1) * m)
+                    .map_or(f64::NAN, |e| log(metrics::norm(e)))
+            });
+            let e2 = per_follower(MAX_POINTS, &|s: &Sample, i| log(e2::e2_norm(sim, s, i)));
+            ui.horizontal(|ui| {
+                plot_box(ui, e1_spec, size, e1);
+                plot_box(ui, e2_spec, size, e2);
+            });
         }
         PlotTab::Compare => {}
         PlotTab::Effort => {

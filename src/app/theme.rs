@@ -39,6 +39,16 @@ pub fn linear(c: Color32) -> [f32; 4] {
     egui::Rgba::from(c).to_array()
 }
 
+/// What the Learn tour highlights (a follower's one-hop links): yellow on the dark background,
+/// magenta on the light one, unlike any follower's colour.
+pub fn highlight(dark: bool) -> Color32 {
+    if dark {
+        Color32::from_rgb(0xff, 0xee, 0x33)
+    } else {
+        Color32::from_rgb(0xc8, 0x00, 0xc8)
+    }
+}
+
 /// Error text colour for the current theme.
 pub fn error_text(dark: bool) -> Color32 {
     if dark {

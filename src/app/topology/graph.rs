@@ -131,6 +131,13 @@ pub fn graph_view(
         if ed.channel_edge == Some(k) {
             width += 2.0;
         }
+        // The Learn tour's focus: the links its follower hears, thick and in the highlight colour.
+        if let Some(f) = ed.focus.and_then(|i| scenario.followers.get(i))
+            && (e.to == f.name || (e.from == f.name && !e.directed && !from_leader))
+        {
+            colour = theme::highlight(visuals.dark_mode);
+            width += 2.5;
+        }
         let stroke = Stroke::new(width, colour);
         if impaired(&ed.pending_network, e) {
             painter.extend(egui::Shape::dashed_line(&[a, b], stroke, 6.0, 4.0));
@@ -197,6 +204,13 @@ pub fn graph_view(
         painter.circle_filled(p, r_node, theme::follower(i));
         if ed.unreachable.contains(&i) {
             painter.circle_stroke(p, r_node + 2.0, Stroke::new(2.5, theme::BAD));
+        }
+        if ed.focus == Some(i) {
+            painter.circle_stroke(
+                p,
+                r_node + 3.0,
+                Stroke::new(2.5, theme::highlight(visuals.dark_mode)),
+            );
         }
         ring(n, p);
         if nf <= MAX_LABELLED {

@@ -63,6 +63,8 @@ pub struct TopologyEditor {
     new_weight: f64,
     /// Followers with no path from a leader in the pending graph.
     unreachable: Vec<usize>,
+    /// The follower whose links the graph highlights (the Learn tour's one-hop step).
+    focus: Option<usize>,
 }
 
 impl TopologyEditor {
@@ -78,7 +80,25 @@ impl TopologyEditor {
             status: EditStatus::Unchanged,
             new_weight: 1.0,
             unreachable: Vec::new(),
+            focus: None,
         }
+    }
+
+    /// Highlight follower `i`'s links in the graph (`None`: no highlight).
+    pub fn set_focus(&mut self, i: Option<usize>) {
+        self.focus = i;
+    }
+
+    /// Remove every pending edge of follower `i` at once (what removing them one by one in the
+    /// list would end in), then try to apply; a follower left with no path from a leader is
+    /// refused (Assumption 5) and the simulation keeps its topology.
+    pub fn cut_off(&mut self, run: &mut Run, i: usize) -> bool {
+        let Some(name) = Self::node_name(run.sim().scenario(), Node::Follower(i)) else {
+            return false;
+        };
+        self.pending.retain(|e| e.from != name && e.to != name);
+        self.channel_edge = None;
+        self.apply(run)
     }
 
     /// The edge list being edited.
