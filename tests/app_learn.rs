@@ -186,6 +186,7 @@ fn the_conditions_step_meets_17_and_the_alpha1_step_breaks_it_and_still_converge
         assert_eq!(c17.holds, Some(false));
     }
     h.get_by_label("● (17) α1 > ½ (α1 = 0.300): fails");
+    h.get_by_label("(17) α1 > ½: fails (α1 = 0.300)");
     run_to(h.state_mut(), 60.0);
     let (e1, hull) = late_errors(h.state());
     assert!(

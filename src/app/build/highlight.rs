@@ -19,7 +19,7 @@ pub enum Highlight {
 }
 
 /// Cross half-size as a fraction of the scene's largest extent.
-const CROSS_FRACTION: f32 = 0.05;
+const CROSS_FRACTION: f32 = 0.06;
 /// Widths [px].
 const CROSS_WIDTH: f32 = 3.0;
 const LINK_WIDTH: f32 = 1.5;

@@ -199,6 +199,8 @@ impl ContainmentApp {
         let dark = self.settings.dark;
         match tab {
             SideTab::Gains => {
+                self.condition_summary(ui);
+                ui.add_space(4.0);
                 ui.label(RichText::new("The Gains tab (live):").strong());
                 let out = gains::gains_ui(
                     ui,
@@ -220,6 +222,36 @@ impl ContainmentApp {
                 }
             }
             _ => {}
+        }
+    }
+
+    /// Theorem 1's check for the first follower's law, short, above the gain sliders (the Gains
+    /// panel's own box comes after them, out of view).
+    fn condition_summary(&self, ui: &mut egui::Ui) {
+        let dark = self.settings.dark;
+        let s = self.run.sim().scenario();
+        let (Some(law), Some(f)) = (self.run.sim().laws().first(), s.followers.first()) else {
+            return;
+        };
+        let g = law.guarantee();
+        ui.label(
+            RichText::new(format!(
+                "Theorem 1's check for {} (the full box ends the Gains panel below):",
+                f.name
+            ))
+            .strong(),
+        );
+        for c in &g.conditions {
+            let text = match c.holds {
+                Some(ok) => format!(
+                    "{}: {} ({})",
+                    c.name,
+                    if ok { "holds" } else { "fails" },
+                    c.detail
+                ),
+                None => format!("{}: cannot be decided from the scenario", c.name),
+            };
+            ui.colored_label(theme::verdict(c.holds, dark), theme::plain(&text));
         }
     }
 
@@ -251,7 +283,7 @@ impl ContainmentApp {
             }
         };
         ui.horizontal_wrapped(|ui| {
-            ui.label(RichText::new(text).small().strong().color(match h {
+            ui.label(RichText::new(text).strong().color(match h {
                 Highlight::Equilibria => ui.visuals().text_color(),
                 Highlight::Neighbours(_) => theme::highlight(self.settings.dark),
             }));

@@ -40,11 +40,11 @@ pub const STEPS: &[Step] = &[
     Step {
         title: "The problem: followers and the leaders' hull",
         text: "Five underwater vehicles, the followers F1–F5, must gather inside the region spanned by four moving leaders L1–L4. Each follower is an Euler–Lagrange system M(q)q̈ + C(q, q̇)q̇ + H(q̇) + G(q) + d(t) = τ (eq. 1) whose model and disturbance d are unknown to its controller; it measures only q and q̇.\n\nThe region is the leaders' convex hull: every point Σ_l w_l q_l with weights w_l ≥ 0 that sum to 1. The leaders only transmit. Containment means that every follower's distance to the hull goes to zero (the goal of §3, proved in Theorem 1).",
-        look_at: "the 3D view: grey diamonds are the leaders, the shaded solid is their hull (it moves along a helix); the coloured bodies are the followers. In the plots, \"distance to the leaders' hull\" falls to zero within about 16 s.",
-        set_up_hint: "Loads the paper preset (§6) and turns the 3D view to perspective.",
+        look_at: "the 3D view from above (the paper's Fig. 2): grey diamonds are the leaders; the four lie in one inclined plane, so their hull is the shaded rectangle, and it moves along a helix. The coloured bodies are the followers; the rings mark where they will settle (step 2). In the plots, \"distance to the leaders' hull\" falls to zero within about 16 s.",
+        set_up_hint: "Loads the paper preset (§6) and turns the 3D view to the top view.",
         setup: |app| {
             app.tour_load("paper")?;
-            app.settings.view3d.set_view(ViewKind::Perspective);
+            app.settings.view3d.set_view(ViewKind::Top);
             Ok("the paper's scenario runs from t = 0".into())
         },
         panel: None,
@@ -56,6 +56,7 @@ pub const STEPS: &[Step] = &[
         set_up_hint: "Loads the paper preset and highlights Lemma 1's equilibrium points.",
         setup: |app| {
             app.tour_load("paper")?;
+            app.settings.view3d.set_view(ViewKind::Top);
             app.set_highlight(Some(Highlight::Equilibria));
             Ok("equilibrium points highlighted".into())
         },
@@ -64,7 +65,7 @@ pub const STEPS: &[Step] = &[
     Step {
         title: "The errors e1 and e2",
         text: "Follower i measures its neighbourhood error e1,i = Σ_j a_ij (q_i − q_j), summed over its follower neighbours and its leaders (eq. 3). Stacked, E1 = (L_B ⊗ I) Q_F + (L_L ⊗ I) Q_L (eq. 4): it is zero exactly when every follower sits on its Lemma 1 point.\n\nThe controller works with the filtered error e2,i = ė1,i + α1,i e1,i (stacked: eq. 5). While e2 is zero, e1 decays like exp(−α1 t), so driving e2 to zero drives e1 to zero. The paper's α1 is 0.2 s⁻¹.",
-        look_at: "the plot tab \"e1 and e2\": both fall by orders of magnitude; e2 moves first (it contains ė1) and e1 follows. The tab \"e1 per coordinate\" is the paper's Fig. 4.",
+        look_at: "the plot tab \"e1 and e2\" (log scales). e2 falls first, within a few seconds, then jitters near 10⁻⁵ where the sign term switches each step; e1 then falls along a straight line of slope −α1 (a factor 10 every 11.5 s). Some curves overlap: the graph is symmetric. The tab \"e1 per coordinate\" is the paper's Fig. 4.",
         set_up_hint: "Loads the paper preset and opens the plot tab \"e1 and e2\".",
         setup: |app| {
             app.tour_load("paper")?;
@@ -80,6 +81,7 @@ pub const STEPS: &[Step] = &[
         set_up_hint: "Loads the paper preset and highlights the links F1 hears.",
         setup: |app| {
             app.tour_load("paper")?;
+            app.settings.view3d.set_view(ViewKind::Top);
             app.set_highlight(Some(Highlight::Neighbours(FOCUS_FOLLOWER)));
             Ok("F1's links highlighted".into())
         },
@@ -88,7 +90,7 @@ pub const STEPS: &[Step] = &[
     Step {
         title: "Theorem 1's conditions (17)–(18)",
         text: "Theorem 1 proves containment if α1,i > ½ and α2,i > ½ (17), λ_min(χ_i) > ‖Δa,i‖∞ + ‖Δb,i‖∞ / α2,i (18), and k_s is large enough for the initial conditions (a semi-global result). Δa and Δb bound the unknown model and disturbance terms N_d and their derivatives, so (18) cannot be checked from the scenario.\n\nThe conditions are sufficient, not necessary: the paper's own α1 = 0.2, α2 = 0.1 break (17). This step raises both to 0.6, so every condition that can be decided holds.",
-        look_at: "the Theorem 1 box in the Gains panel below: (17) holds for α1 and α2, k_s and χ are positive definite, (18) cannot be decided here.",
+        look_at: "Theorem 1's check below: (17) holds for α1 and α2, k_s and χ are positive definite, (18) cannot be decided. The run is contained within about 5 s (the paper's gains: 16 s).",
         set_up_hint: "Loads the paper preset and sets α1 = α2 = 0.6 live.",
         setup: |app| {
             app.tour_load("paper")?;
@@ -122,7 +124,7 @@ pub const STEPS: &[Step] = &[
     Step {
         title: "α1 below ½: sufficient, not necessary",
         text: "Now α2 = 0.6 and α1 = 0.3, as if moved with the gain sliders. Condition (17) fails for α1, so Theorem 1 no longer promises anything.\n\nLet it run anyway: the followers still converge into the hull (‖E1‖ about 2·10⁻⁶ at 60 s). (17) is what the proof needs, not what the system needs; the paper's own α1 = 0.2 breaks it too.",
-        look_at: "the Theorem 1 box below: \"(17) α1 > ½ (α1 = 0.300): fails\". Then the Overview plots: ‖E1‖ keeps falling, and the hull distance reaches zero within about 10 s.",
+        look_at: "Theorem 1's check below: \"(17) α1 > ½: fails (α1 = 0.300)\". Then the Overview plots: ‖E1‖ keeps falling, and the hull distance reaches zero within about 10 s.",
         set_up_hint: "Loads the paper preset and sets α1 = 0.3, α2 = 0.6 live.",
         setup: |app| {
             app.tour_load("paper")?;
