@@ -198,7 +198,7 @@ fn the_conditions_step_meets_17_and_the_alpha1_step_breaks_it_and_still_converge
 #[test]
 fn the_chi_step_leaves_a_visible_error() {
     // χ = 0.001·I: at 60 s ‖E1‖ and the hull distance are more than 100× the paper's.
-    let mut h = at_step(step_titled("Shrink χ"));
+    let mut h = at_step(step_titled("Shrink χ (chi)"));
     run_to(h.state_mut(), 60.0);
     let (e1, hull) = late_errors(h.state());
     let mut paper = ContainmentApp::from_scenario(presets::paper()).expect("valid");

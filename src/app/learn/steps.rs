@@ -76,7 +76,7 @@ pub const STEPS: &[Step] = &[
     },
     Step {
         title: "The controller, eqs. (8)–(9): one hop of information",
-        text: "Follower i applies τ_i = Σ_j a_ij ((k_s,j + I) e2,j − (k_s,i + I) e2,i) − b_ii (k_s,i + I) e2,i + ν_i (eq. 8). Its ν_i integrates the same neighbour differences of (k_s + I) α2 e2 and of the sign terms χ Sgn(e2) (eq. 9).\n\nSo a follower needs its own e2 and what its direct neighbours send, nothing from further away: one hop. It never uses M, C, H, G or d (model-free). The sign term sits inside ν̇, so τ stays continuous.",
+        text: "Follower i applies τ_i = Σ_j a_ij ((k_s,j + I) e2,j − (k_s,i + I) e2,i) − b_ii (k_s,i + I) e2,i + ν_i (eq. 8). Its ν_i integrates the same neighbour differences of (k_s + I) α2 e2 and of the sign terms χ Sgn(e2), with the gain χ (chi) (eq. 9).\n\nSo a follower needs its own e2 and what its direct neighbours send, nothing from further away: one hop. It never uses M, C, H, G or d (model-free). The sign term sits inside ν̇, so τ stays continuous.",
         look_at: "F1's links, highlighted in the 3D view and in the graph below: F1 hears L1, F2 and F5 and no one else. The plot tab \"Effort (Fig. 5)\" shows the τ this produces.",
         set_up_hint: "Loads the paper preset and highlights the links F1 hears.",
         setup: |app| {
@@ -113,9 +113,10 @@ pub const STEPS: &[Step] = &[
                 );
             }
             match app.topo.status() {
-                super::topology::EditStatus::Refused(r) => {
-                    Ok(format!("the editor refused the edit: {}", first_error(r)))
-                }
+                super::topology::EditStatus::Refused(r) => Ok(format!(
+                    "the editor refused the edit, as it must: {}",
+                    first_error(r)
+                )),
                 other => Err(format!("the edit was not tried: {other:?}")),
             }
         },
@@ -134,8 +135,8 @@ pub const STEPS: &[Step] = &[
         panel: Some(SideTab::Gains),
     },
     Step {
-        title: "Shrink χ: the disturbance is no longer rejected",
-        text: "χ scales the sign terms χ Sgn(e2) in ν̇ (eq. 9), the part of the law that cancels the disturbance; (18) asks λ_min(χ) to exceed the disturbance bounds. The disturbance is the paper's d_i = [x' sin 0.5t, 0.5 y' sin 0.25t, 0.2 z' r(t), 0, 0, 0], with x' = dx/dt and r(t) random in [−1, 1] (§6).\n\nThis step sets χ = 0.001·I instead of diag(50, 50, 50, 0.1, 0.2, 0.2), so (18) surely fails. The k_s feedback still keeps the followers close, but the error no longer goes to zero: ‖E1‖ ends near 5·10⁻² instead of 3·10⁻⁵.",
+        title: "Shrink χ (chi): the disturbance is no longer rejected",
+        text: "The gain χ (chi) scales the sign terms χ Sgn(e2) in ν̇ (eq. 9), the part of the law that cancels the disturbance; (18) asks λ_min(χ) to exceed the disturbance bounds. The disturbance is the paper's d_i = [x' sin 0.5t, 0.5 y' sin 0.25t, 0.2 z' r(t), 0, 0, 0], with x' = dx/dt and r(t) random in [−1, 1] (§6).\n\nThis step sets χ = 0.001·I instead of diag(50, 50, 50, 0.1, 0.2, 0.2), so (18) surely fails. The k_s feedback still keeps the followers close, but the error no longer goes to zero: ‖E1‖ ends near 5·10⁻² instead of 3·10⁻⁵.",
         look_at: "the Overview plots: ‖E1‖ (log scale) levels off instead of falling, and the hull distance stays visibly above zero. Compare with step 1's run.",
         set_up_hint: "Loads the paper preset and sets χ = 0.001·I live.",
         setup: |app| {
