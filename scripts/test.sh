@@ -29,6 +29,7 @@ cargo test --test app_vehicle
 cargo test --test app_network
 cargo test --test app_link
 cargo test --test app_equations
+cargo test --test app_learn
 step "one hour of simulated time, memory bounded (counting allocator)"
 cargo test --test long_run
 step "native app under Xvfb"

@@ -227,8 +227,7 @@ fn the_minimal_ui_shows_the_view_play_and_plots_only() {
     );
     assert!(h.query_by_label("Scenario").is_none(), "no menus");
     assert!(
-        h.query_by_label_contains("e1").is_some()
-            || h.query_by_label_contains("Overview").is_some(),
+        h.query_all_by_label_contains("Overview").next().is_some(),
         "the plots are there"
     );
 }

@@ -13,6 +13,7 @@ pub mod compare;
 pub mod equations;
 pub mod files;
 pub mod gains;
+pub mod learn;
 mod panels;
 pub mod plots;
 pub mod scene;
@@ -96,6 +97,8 @@ pub enum SideTab {
     Vehicle,
     /// One follower's eqs. (3)–(9) (or its baseline law) written out with the current numbers.
     Equations,
+    /// The guided tour of the paper ([`learn`]).
+    Learn,
 }
 
 impl Default for UiSettings {
@@ -171,6 +174,8 @@ pub struct ContainmentApp {
     last_link: Option<String>,
     /// The Equations tab's follower and coordinate.
     equations: equations::EquationsPanel,
+    /// The Learn tour: its step and the view's highlight.
+    learn: learn::Tour,
 }
 
 impl ContainmentApp {
@@ -300,6 +305,7 @@ impl ContainmentApp {
             sweep: sweep::SweepPanel::default(),
             vehicle: vehicle::VehiclePanel::default(),
             equations: equations::EquationsPanel::default(),
+            learn: learn::Tour::default(),
         }
     }
 
