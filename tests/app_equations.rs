@@ -40,13 +40,24 @@ fn all(m: usize) -> Vec<usize> {
     (0..m).collect()
 }
 
+/// The first coordinate, the tab's default.
+const FIRST: &[usize] = &[0];
+
+/// Pick `label` in the coordinate menu.
+fn pick_coordinate(h: &mut Harness<'static, ContainmentApp>, label: &str) {
+    h.get_by_label("equations coordinate").click();
+    h.run_steps(2);
+    h.get_by_label(label).click();
+    h.run_steps(2);
+}
+
 #[test]
 fn the_tab_shows_the_simulations_tau_and_the_followers_neighbours() {
-    // Paper preset, F1 (the default): τ_i's total row is the simulation's τ for F1, and the rows of
-    // eq. (3) are F1's neighbours in the graph (F2, F5 on the ring, L1).
+    // Paper preset, F1 and x (the defaults): τ_i's total row is the simulation's τ_x for F1, and
+    // the rows of eq. (3) are F1's neighbours in the graph (F2, F5 on the ring, L1).
     let mut h = equations_tab("paper", 200);
     let tau = sim_tau(&mut h, 0);
-    h.get(named(format!("tau_i = {}", cell_text(&tau, &all(6)))));
+    h.get(named(format!("tau_i = {}", cell_text(&tau, FIRST))));
     let sim = h.state().run().sim();
     let s = sim.scenario();
     let t = sim.topology();
@@ -81,10 +92,7 @@ fn another_follower_and_one_coordinate() {
     h.run_steps(2);
     h.get_by_label("F3").click();
     h.run_steps(2);
-    h.get_by_label("equations coordinate").click();
-    h.run_steps(2);
-    h.get_by_label("y").click();
-    h.run_steps(2);
+    pick_coordinate(&mut h, "y");
     let tau = sim_tau(&mut h, 2);
     h.get(named(format!("tau_i = {}", cell_text(&tau, &[1]))));
     for n in ["F2", "F4", "L3"] {
@@ -94,16 +102,29 @@ fn another_follower_and_one_coordinate() {
 }
 
 #[test]
+fn all_coordinates_stay_selectable() {
+    // The default is one coordinate; "all (vectors)" shows every component of τ and of ν̇.
+    let mut h = equations_tab("paper", 100);
+    assert_eq!(h.state().equations_panel().component, Some(0));
+    pick_coordinate(&mut h, "all (vectors)");
+    assert_eq!(h.state().equations_panel().component, None);
+    let tau = sim_tau(&mut h, 0);
+    h.get(named(format!("tau_i = {}", cell_text(&tau, &all(6)))));
+    let nu_dot = h.state_mut().run_mut().sim_mut().controller_signals().z_dot[..6].to_vec();
+    h.get(named(format!("nu_dot_i = {}", cell_text(&nu_dot, &all(6)))));
+}
+
+#[test]
 fn the_numbers_follow_the_run() {
     // After 50 more steps the shown τ is the new one, not the old.
     let mut h = equations_tab("paper", 100);
-    let before = format!("tau_i = {}", cell_text(&sim_tau(&mut h, 0), &all(6)));
+    let before = format!("tau_i = {}", cell_text(&sim_tau(&mut h, 0), FIRST));
     h.get(named(before.clone()));
     for _ in 0..50 {
         h.state_mut().run_mut().step().expect("steps");
     }
     h.run_steps(2);
-    let after = format!("tau_i = {}", cell_text(&sim_tau(&mut h, 0), &all(6)));
+    let after = format!("tau_i = {}", cell_text(&sim_tau(&mut h, 0), FIRST));
     assert_ne!(before, after);
     h.get(named(after.clone()));
     assert!(h.query(named(before)).is_none());
@@ -124,7 +145,10 @@ fn a_pd_law_shows_the_pd_form() {
     h.get_by_label_contains("τ_i = −k_p e1_i − k_d ė1_i");
     assert!(h.query_by_label_contains("(8)  τ_i").is_none());
     let tau = sim_tau(&mut h, 0);
-    h.get(named(format!("tau_i = {}", cell_text(&tau, &all(m)))));
+    h.get(named(format!("tau_i = {}", cell_text(&tau, FIRST))));
+    // Its two terms are rows of the table.
+    h.get_by_label("−k_p e1_i");
+    h.get_by_label("−k_d ė1_i");
 }
 
 #[test]
@@ -138,5 +162,5 @@ fn a_delayed_ring_shows_the_received_values() {
             .is_empty()
     );
     let tau = sim_tau(&mut h, 0);
-    h.get(named(format!("tau_i = {}", cell_text(&tau, &all(6)))));
+    h.get(named(format!("tau_i = {}", cell_text(&tau, FIRST))));
 }

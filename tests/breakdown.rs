@@ -1,8 +1,9 @@
 //! One follower's controller evaluation written out term by term (`Simulation::follower_breakdown`,
 //! the app's Equations tab): its numbers are the whole-network evaluation's, and its rows add up.
 
-use containment::sim::breakdown::{Breakdown, LawTerms};
-use containment::sim::laws::LawSpec;
+use containment::sim::breakdown::Breakdown;
+use containment::sim::laws::explain::{Explanation, Role, Section, Sender};
+use containment::sim::laws::{ControlLaw, Errors, Guarantee, Inbox, LawSpec};
 use containment::sim::network::Delivery;
 use containment::sim::presets::{self, SwarmSpec};
 use containment::sim::{Scenario, Simulation};
@@ -37,6 +38,25 @@ fn sum<'a>(start: &[f64], rows: impl Iterator<Item = &'a Vec<f64>>) -> Vec<f64> 
     acc
 }
 
+/// A table's neighbour terms and parts added up, in the order shown.
+fn table_sum(s: &Section, m: usize) -> Vec<f64> {
+    let neighbours = s
+        .neighbours
+        .iter()
+        .flat_map(|n| n.rows.iter().map(|r| &r.term));
+    let parts = s
+        .terms
+        .iter()
+        .filter(|t| t.role == Role::Part)
+        .map(|t| &t.values);
+    sum(&vec![0.0; m], neighbours.chain(parts))
+}
+
+/// The section of `law` whose equation contains `eq`.
+fn section<'a>(law: &'a Explanation, eq: &str) -> Option<&'a Section> {
+    law.sections.iter().find(|s| s.equation.contains(eq))
+}
+
 /// Checks every follower's breakdown against the whole-network evaluation of the same state, and
 /// that each written-out sum gives its total.
 fn check_all(sim: &mut Simulation) -> Vec<Breakdown> {
@@ -64,43 +84,58 @@ fn check_all(sim: &mut Simulation) -> Vec<Breakdown> {
             b.followers.iter().chain(&b.leaders).map(|n| &n.e1_dot_term),
         );
         close(&e1d, &b.e1_dot, "Σ a_ij (q̇_i − q̇_j)");
-        match &b.terms {
-            LawTerms::Paper {
-                nu,
-                leader_tau,
-                leader_nu_dot,
-                rows,
-                ..
-            } => {
-                // Eq. (8): τ_i = −b_i s_i + ν_i + Σ_j a_ij (s_j − s_i).
-                let start: Vec<f64> = leader_tau.iter().zip(nu).map(|(a, n)| a + n).collect();
-                close(
-                    &sum(&start, rows.iter().map(|r| &r.tau_term)),
-                    &sig.tau[r.clone()],
-                    "eq. (8)",
-                );
-                // Eq. (9): ν̇_i = −b_i p_i + Σ_j a_ij (p_j − p_i).
-                close(
-                    &sum(leader_nu_dot, rows.iter().map(|r| &r.nu_dot_term)),
-                    &b.z_dot,
-                    "eq. (9)",
-                );
-                assert_eq!(rows.len(), b.followers.len());
-                assert_eq!(nu.as_slice(), sim.follower_internal(i));
+        // The law's own written-out τ_i (and ν̇_i) are the controller's, bit for bit.
+        let tau = b.law.total("tau_i").expect("every law writes out τ_i");
+        assert_eq!(
+            tau.values,
+            sig.tau[r.clone()],
+            "written-out τ of follower {i}"
+        );
+        if let Some(nu_dot) = b.law.total("nu_dot_i") {
+            assert_eq!(nu_dot.values, b.z_dot, "written-out ν̇ of follower {i}");
+        }
+        let t = sim.topology();
+        for s in b.errors.iter().chain(&b.law.sections) {
+            // Each table's neighbour rows and parts add up to its total.
+            if let Some(total) = s.total() {
+                close(&table_sum(s, m), &total.values, &s.equation);
             }
-            LawTerms::Pd { kp_e1, kd_e1_dot } => {
-                let tau: Vec<f64> = kp_e1.iter().zip(kd_e1_dot).map(|(p, d)| -p - d).collect();
-                close(&tau, &sig.tau[r.clone()], "τ = −k_p e1 − k_d ė1");
-            }
-            LawTerms::SlidingMode {
-                ks_e2, switching, ..
-            } => {
-                let tau: Vec<f64> = ks_e2.iter().zip(switching).map(|(k, s)| -k - s).collect();
-                close(&tau, &sig.tau[r.clone()], "τ = −k_s e2 − β Sgn(e2)");
+            // Its neighbour rows are the follower's arcs in the graph, with their weights: every
+            // follower neighbour once, in order, and every leader neighbour or none.
+            if let Some(n) = &s.neighbours {
+                let weights = |leader: bool| -> Vec<(usize, f64)> {
+                    n.rows
+                        .iter()
+                        .filter_map(|row| match row.from {
+                            Sender::Follower(k) if !leader => Some((k, row.weight)),
+                            Sender::Leader(k) if leader => Some((k, row.weight)),
+                            _ => None,
+                        })
+                        .collect()
+                };
+                let arcs = |ns: &[(usize, f64)]| -> Vec<(usize, f64)> {
+                    ns.iter().enumerate().map(|(k, &(_, w))| (k, w)).collect()
+                };
+                assert_eq!(
+                    weights(false),
+                    arcs(t.follower_neighbors(i)),
+                    "{}",
+                    s.equation
+                );
+                let l = weights(true);
+                assert!(
+                    l.is_empty() || l == arcs(t.leader_neighbors(i)),
+                    "{}: leader rows {l:?}",
+                    s.equation
+                );
             }
         }
-        // The rows are the follower's neighbours in the graph, with their weights.
-        let t = sim.topology();
+        // Eq. (3)'s tables have a row for every neighbour, followers and leaders.
+        for s in &b.errors {
+            let n = s.neighbours.as_ref().expect("eq. (3) sums over neighbours");
+            assert_eq!(n.rows.len(), b.followers.len() + b.leaders.len());
+        }
+        // The breakdown's neighbours are the follower's neighbours in the graph, with their weights.
         let fj: Vec<(usize, f64)> = b.followers.iter().map(|n| (n.index, n.weight)).collect();
         assert_eq!(fj, t.follower_neighbors(i));
         let lj: Vec<(usize, f64)> = b.leaders.iter().map(|n| (n.index, n.weight)).collect();
@@ -116,6 +151,17 @@ fn paper_breakdown_is_the_controllers_evaluation_and_its_rows_sum_to_tau() {
     let mut sim = stepped(&presets::paper(), 1500);
     let all = check_all(&mut sim);
     assert!(all.iter().all(|b| b.followers.len() == 2), "a ring");
+    for (i, b) in all.iter().enumerate() {
+        // Eq. (8) has one row per follower neighbour (the leaders enter through −b_i s_i), and its
+        // ν_i is the follower's internal state.
+        let eq8 = section(&b.law, "(8)  τ_i = Σ_j a_ij (s_j − s_i)").expect("eq. (8)");
+        let rows = &eq8.neighbours.as_ref().expect("a sum over neighbours").rows;
+        assert_eq!(rows.len(), b.followers.len());
+        let nu = eq8.terms.iter().find(|t| t.symbol == "ν_i").expect("ν_i");
+        assert_eq!(nu.values.as_slice(), sim.follower_internal(i));
+        assert!(section(&b.law, "(9)  ν̇_i").is_some(), "eq. (9)");
+        assert!(b.law.caveat.is_none(), "the paper's law needs no caveat");
+    }
     let live = all
         .iter()
         .flat_map(|b| b.followers.iter().chain(&b.leaders))
@@ -181,7 +227,18 @@ fn baseline_laws_show_their_own_terms() {
             sim.step().expect("steps");
         }
         let all = check_all(&mut sim);
-        assert!(all.iter().all(|b| matches!(b.terms, LawTerms::Pd { .. })));
+        for b in &all {
+            let pd = section(&b.law, "τ_i = −k_p e1_i − k_d ė1_i").expect("the PD form");
+            let parts: Vec<&str> = pd.terms.iter().map(|t| t.symbol.as_str()).collect();
+            assert_eq!(parts, ["−k_p e1_i", "−k_d ė1_i", "τ_i"]);
+            assert!(section(&b.law, "(8)").is_none(), "no eq. (8) for PD");
+            assert!(
+                b.law
+                    .caveat
+                    .as_deref()
+                    .is_some_and(|c| c.contains("PD baseline"))
+            );
+        }
         assert!(all.iter().all(|b| b.z_dot.is_empty()));
         sim.set_law(None, LawSpec::default_of("sliding_mode", m).expect("sm"))
             .expect("sm law");
@@ -189,10 +246,14 @@ fn baseline_laws_show_their_own_terms() {
             sim.step().expect("steps");
         }
         let all = check_all(&mut sim);
-        assert!(
-            all.iter()
-                .all(|b| matches!(b.terms, LawTerms::SlidingMode { .. }))
-        );
+        for b in &all {
+            assert!(section(&b.law, "τ_i = −k_s e2_i − β Sgn(e2_i)").is_some());
+            assert!(section(&b.law, "e2_i = ė1_i + α1 e1_i").is_some());
+            assert!(
+                section(&b.law, "(8)").is_none(),
+                "no eq. (8) for sliding mode"
+            );
+        }
     }
 }
 
@@ -212,4 +273,52 @@ fn a_directed_ring_and_a_large_swarm() {
     let tau = sim.controller_signals().tau[1234 * m..1235 * m].to_vec();
     assert_eq!(b.tau, tau);
     assert!(sim.follower_breakdown(3000).is_none());
+}
+
+/// A law that implements only `input`: τ_i = −e1_i.
+struct Minimal;
+
+impl ControlLaw for Minimal {
+    fn input<const M: usize>(
+        &self,
+        e: &Errors<M>,
+        _own: &[f64],
+        _inbox: &Inbox<'_>,
+        _z: &[f64],
+        tau: &mut [f64; M],
+        _z_dot: &mut [f64],
+    ) {
+        *tau = e.e1.map(|x| -x);
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee {
+            law: "minimal",
+            summary: String::new(),
+            conditions: Vec::new(),
+        }
+    }
+}
+
+#[test]
+fn a_law_that_does_not_write_out_its_terms_shows_its_tau() {
+    // The trait's default explanation: τ_i from the law's own `input`, and a caveat saying so.
+    let e = Errors {
+        e1: [0.5, -2.0],
+        e1_dot: [0.0, 1.0],
+    };
+    let inbox = Inbox {
+        neighbours: &[],
+        messages: &[],
+        stride: 0,
+        b: 1.0,
+        received: None,
+    };
+    let x = Minimal.explain::<2>(&e, &[], &inbox, &[]);
+    assert_eq!(x.total("tau_i").expect("τ_i").values, [-0.5, 2.0]);
+    assert_eq!(x.sections.len(), 1);
+    assert!(
+        x.caveat
+            .is_some_and(|c| c.contains("does not write out its terms"))
+    );
 }

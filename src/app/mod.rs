@@ -371,6 +371,11 @@ impl ContainmentApp {
         &self.sweep
     }
 
+    /// The Equations tab's follower and coordinate.
+    pub fn equations_panel(&self) -> &equations::EquationsPanel {
+        &self.equations
+    }
+
     /// The Sweep tab's state, mutably (its form; tests).
     pub fn sweep_panel_mut(&mut self) -> &mut sweep::SweepPanel {
         &mut self.sweep

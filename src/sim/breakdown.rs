@@ -3,18 +3,19 @@
 //! [`Simulation::follower_breakdown`](super::Simulation::follower_breakdown) gathers what
 //! follower i hears at the current state, as the first stage of the next step would (through the
 //! channels, without recording): its neighbours' q, q̇ and, for follower neighbours, their
-//! messages. From those, [`evaluate`] forms e1_i, ė1_i (eq. 3), its law's own signals and τ_i
-//! with the controller's functions ([`controller::errors_from`], [`Law::transmit`],
-//! [`Law::input`]), for follower i alone and its follower neighbours' round 1 (their messages
-//! enter τ_i): the cost grows with the neighbourhood, not with F. Each law's terms are listed in
-//! [`LawTerms`]; the rows of a sum add up to the controller's total in the controller's order.
+//! messages. From those, [`evaluate`] forms e1_i, ė1_i (eq. 3) and τ_i with the controller's
+//! functions ([`controller::errors_from`], [`Law::transmit`], [`Law::input`]), for follower i
+//! alone and its follower neighbours' round 1 (their messages enter τ_i): the cost grows with the
+//! neighbourhood, not with F. Eq. (3) is written out here as [`Section`]s; the law writes out its
+//! own terms ([`Law::explain`], an [`Explanation`]), so nothing here knows which law it is.
 
 // Index loops over the m coordinates mirror the equations; iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
 
 use super::controller::{self, NetworkState};
 use super::graph::Topology;
-use super::laws::{Errors, Inbox, Law, head};
+use super::laws::explain::{NeighbourSum, NeighbourTerm, Quantity, Role, Section, Sender, Term};
+use super::laws::{Errors, Explanation, Inbox, Law};
 use super::leaders::LeaderTrajectory;
 use super::network::{Channels, Delivery, Live, NetState, NetworkSpec, Stage};
 
@@ -41,53 +42,6 @@ pub struct Neighbour {
     pub channel: NetworkSpec,
 }
 
-/// A paper-law term of a neighbour j: its part of the sums in eqs. (8) and (9).
-#[derive(Clone, Debug, PartialEq)]
-pub struct PaperRow {
-    /// a_ij (s_j − s_i) with s = (k_s + I) e2, its term of τ_i (m).
-    pub tau_term: Vec<f64>,
-    /// a_ij (p_j − p_i) with p = α2 s + χ Sgn(e2), its term of ν̇_i (m).
-    pub nu_dot_term: Vec<f64>,
-}
-
-/// The law's own signals and terms for follower i.
-#[derive(Clone, Debug, PartialEq)]
-pub enum LawTerms {
-    /// The paper's law, eqs. (8)–(9).
-    Paper {
-        /// e2_i = ė1_i + α1 e1_i.
-        e2: Vec<f64>,
-        /// s_i = (k_s,i + I) e2_i (transmitted).
-        s: Vec<f64>,
-        /// p_i = α2 s_i + χ_i Sgn(e2_i) (transmitted).
-        p: Vec<f64>,
-        /// ν_i (the integrated state).
-        nu: Vec<f64>,
-        /// −b_i s_i, the leaders' term of τ_i.
-        leader_tau: Vec<f64>,
-        /// −b_i p_i, the leaders' term of ν̇_i.
-        leader_nu_dot: Vec<f64>,
-        /// One row per follower neighbour, in the order of [`Breakdown::followers`].
-        rows: Vec<PaperRow>,
-    },
-    /// The PD baseline: τ = −k_p e1 − k_d ė1.
-    Pd {
-        /// k_p e1_i.
-        kp_e1: Vec<f64>,
-        /// k_d ė1_i.
-        kd_e1_dot: Vec<f64>,
-    },
-    /// The sliding-mode baseline: τ = −k_s e2 − β Sgn(e2).
-    SlidingMode {
-        /// e2_i = ė1_i + α1 e1_i.
-        e2: Vec<f64>,
-        /// k_s e2_i.
-        ks_e2: Vec<f64>,
-        /// β Sgn(e2_i).
-        switching: Vec<f64>,
-    },
-}
-
 /// Follower i's controller evaluation, term by term.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Breakdown {
@@ -111,11 +65,13 @@ pub struct Breakdown {
     pub e1: Vec<f64>,
     /// ė1_i.
     pub e1_dot: Vec<f64>,
-    /// The law's own terms.
-    pub terms: LawTerms,
+    /// Eq. (3) written out: e1_i and ė1_i, one row per neighbour (followers, then leaders).
+    pub errors: Vec<Section>,
+    /// The law's own equations and terms, as it writes them ([`Law::explain`]).
+    pub law: Explanation,
     /// τ_i as the law computes it.
     pub tau: Vec<f64>,
-    /// ż_i (the paper's ν̇_i; empty for a static law).
+    /// ż_i, the rate of the law's internal state (empty for a static law).
     pub z_dot: Vec<f64>,
 }
 
@@ -287,7 +243,7 @@ fn fixed<const M: usize>(x: &Inputs<'_>, i: usize) -> Breakdown {
         ));
     }
     let l0 = t.leader_arc_start(i);
-    let leaders = t
+    let leaders: Vec<Neighbour> = t
         .leader_neighbors(i)
         .iter()
         .zip(&h.1)
@@ -321,7 +277,8 @@ fn fixed<const M: usize>(x: &Inputs<'_>, i: usize) -> Breakdown {
     let mut tau = [0.0; M];
     let law = &x.laws[i];
     law.input::<M>(&e, &own, &inbox, z, &mut tau, &mut z_dot);
-    let terms = law_terms::<M>(law, &e, &own, z, b, &received, t.follower_neighbors(i));
+    let explained = law.explain::<M>(&e, &own, &inbox, z);
+    let errors = error_sections(&qi, &qdi, &followers, &leaders, &e);
     Breakdown {
         follower: i,
         t_secs: x.t_secs,
@@ -333,7 +290,8 @@ fn fixed<const M: usize>(x: &Inputs<'_>, i: usize) -> Breakdown {
         b,
         e1: e.e1.to_vec(),
         e1_dot: e.e1_dot.to_vec(),
-        terms,
+        errors,
+        law: explained,
         tau: tau.to_vec(),
         z_dot,
     }
@@ -365,58 +323,78 @@ fn neighbour<const M: usize>(
     }
 }
 
-/// Each law's own terms, with the law's arithmetic (its `round1`/`terms` and the sums of its
-/// `input`).
-fn law_terms<const M: usize>(
-    law: &Law,
+/// Eq. (3) as two tables: q_i, one row a_ij (q_i − q_j) per neighbour (followers, then leaders),
+/// e1_i; the same over velocities.
+fn error_sections<const M: usize>(
+    qi: &[f64; M],
+    qdi: &[f64; M],
+    followers: &[Neighbour],
+    leaders: &[Neighbour],
     e: &Errors<M>,
-    own: &[f64],
-    z: &[f64],
-    b: f64,
-    received: &[f64],
-    neighbours: &[(usize, f64)],
-) -> LawTerms {
-    match law {
-        Law::Paper(p) => {
-            let (e2, s, pp) = p.round1::<M>(e);
-            let (si, pi) = (head::<M>(own), head::<M>(own.get(M..).unwrap_or(&[])));
-            let stride = own.len();
-            let rows = neighbours
-                .iter()
-                .enumerate()
-                .map(|(k, &(_, w))| {
-                    let msg = received.get(k * stride..(k + 1) * stride).unwrap_or(&[]);
-                    let (sj, pj) = (head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[])));
-                    PaperRow {
-                        tau_term: (0..M).map(|k| w * (sj[k] - si[k])).collect(),
-                        nu_dot_term: (0..M).map(|k| w * (pj[k] - pi[k])).collect(),
-                    }
-                })
-                .collect();
-            LawTerms::Paper {
-                e2: e2.to_vec(),
-                s: s.to_vec(),
-                p: pp.to_vec(),
-                nu: head::<M>(z).to_vec(),
-                leader_tau: (0..M).map(|k| -b * si[k]).collect(),
-                leader_nu_dot: (0..M).map(|k| -b * pi[k]).collect(),
-                rows,
-            }
-        }
-        Law::Pd(l) => {
-            let (kp, kd) = l.terms::<M>(e);
-            LawTerms::Pd {
-                kp_e1: kp.to_vec(),
-                kd_e1_dot: kd.to_vec(),
-            }
-        }
-        Law::SlidingMode(l) => {
-            let (e2, ks, sw) = l.terms::<M>(e);
-            LawTerms::SlidingMode {
-                e2: e2.to_vec(),
-                ks_e2: ks.to_vec(),
-                switching: sw.to_vec(),
-            }
-        }
-    }
+) -> Vec<Section> {
+    let rows = |term: fn(&Neighbour) -> (&[f64], &[f64])| {
+        let from_followers = followers
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (Sender::Follower(k), n));
+        let from_leaders = leaders
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (Sender::Leader(k), n));
+        from_followers
+            .chain(from_leaders)
+            .map(|(from, n)| {
+                let (received, t) = term(n);
+                NeighbourTerm {
+                    from,
+                    weight: n.weight,
+                    received: received.to_vec(),
+                    term: t.to_vec(),
+                }
+            })
+            .collect()
+    };
+    let mut e1 = Section::new("(3)  e1_i = Σ_j a_ij (q_i − q_j)   (followers and leaders j)");
+    e1.number = Some("(3)");
+    e1.neighbours = Some(NeighbourSum {
+        received_header: "q_j (received)".into(),
+        term_header: "a_ij (q_i − q_j)".into(),
+        quantity: Quantity::Configuration,
+        rows: rows(|n| (&n.q, &n.e1_term)),
+    });
+    e1.terms = vec![
+        Term::new(
+            Role::Given,
+            "q_i",
+            "follower i's own configuration",
+            Quantity::Configuration,
+            *qi,
+        ),
+        Term::new(
+            Role::Total,
+            "e1_i",
+            "the neighbourhood error",
+            Quantity::Configuration,
+            e.e1,
+        )
+        .named("e1_i"),
+    ];
+    let mut e1_dot = Section::new("ė1_i = Σ_j a_ij (q̇_i − q̇_j)");
+    e1_dot.neighbours = Some(NeighbourSum {
+        received_header: "q̇_j (received)".into(),
+        term_header: "a_ij (q̇_i − q̇_j)".into(),
+        quantity: Quantity::Rate,
+        rows: rows(|n| (&n.qd, &n.e1_dot_term)),
+    });
+    e1_dot.terms = vec![
+        Term::new(
+            Role::Given,
+            "q̇_i",
+            "follower i's own velocity",
+            Quantity::Rate,
+            *qdi,
+        ),
+        Term::new(Role::Total, "ė1_i", "its rate", Quantity::Rate, e.e1_dot).named("e1_dot_i"),
+    ];
+    vec![e1, e1_dot]
 }

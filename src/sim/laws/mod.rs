@@ -15,9 +15,12 @@
 // Index loops over the m coordinates mirror the equations; iterator chains would hide them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod explain;
 pub mod paper;
 pub mod pd;
 pub mod sliding_mode;
+
+pub use explain::Explanation;
 
 use super::validate::Report;
 use serde::{Deserialize, Serialize};
@@ -134,6 +137,21 @@ pub trait ControlLaw {
     }
     /// What the law guarantees with these gains.
     fn guarantee(&self) -> Guarantee;
+    /// Round 2 written out for showing: the equations and their terms, with the numbers of
+    /// [`Self::input`] on the same arguments (its totals are `input`'s bits). Default: τ_i alone,
+    /// saying the law does not write out its terms.
+    fn explain<const M: usize>(
+        &self,
+        e: &Errors<M>,
+        own: &[f64],
+        inbox: &Inbox<'_>,
+        z: &[f64],
+    ) -> Explanation {
+        let mut tau = [0.0; M];
+        let mut z_dot = vec![0.0; self.internal_dim(M)];
+        self.input(e, own, inbox, z, &mut tau, &mut z_dot);
+        Explanation::tau_only(&tau)
+    }
 }
 
 /// The law a follower's message buffer must come from for a law that reads messages: a law only
@@ -267,6 +285,17 @@ macro_rules! laws {
             /// What the law guarantees (see [`ControlLaw::guarantee`]).
             pub fn guarantee(&self) -> Guarantee {
                 match self { $( Self::$variant(l) => l.guarantee(), )* }
+            }
+
+            /// Round 2 written out (see [`ControlLaw::explain`]).
+            pub fn explain<const M: usize>(
+                &self,
+                e: &Errors<M>,
+                own: &[f64],
+                inbox: &Inbox<'_>,
+                z: &[f64],
+            ) -> Explanation {
+                match self { $( Self::$variant(l) => l.explain::<M>(e, own, inbox, z), )* }
             }
         }
     };

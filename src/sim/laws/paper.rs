@@ -6,6 +6,10 @@
 
 use super::super::scenario::MatrixSpec;
 use super::super::validate::Report;
+use super::explain::{
+    Explanation, Gain, NeighbourSum, NeighbourTerm, Quantity, Role, Section, Sender, Term,
+    e2_section,
+};
 use super::{Condition, ControlLaw, Errors, Guarantee, Inbox, gains, head, sgn};
 use serde::{Deserialize, Serialize};
 
@@ -224,6 +228,135 @@ impl ControlLaw for PaperLaw {
         });
         if let Some(out) = z_dot.get_mut(..M) {
             out.copy_from_slice(&nud);
+        }
+    }
+
+    fn explain<const M: usize>(
+        &self,
+        e: &Errors<M>,
+        own: &[f64],
+        inbox: &Inbox<'_>,
+        z: &[f64],
+    ) -> Explanation {
+        let mut tau = [0.0; M];
+        let mut nu_dot = vec![0.0; self.internal_dim(M)];
+        self.input(e, own, inbox, z, &mut tau, &mut nu_dot);
+        let (e2, _, _) = self.round1(e);
+        // The terms of `input`'s sums, with its arithmetic, in its order.
+        let (si, pi) = (head::<M>(own), head::<M>(own.get(M..).unwrap_or(&[])));
+        let b = inbox.b;
+        let (mut s_rows, mut p_rows) = (Vec::new(), Vec::new());
+        inbox.for_each_heard(|w, msg| {
+            let from = Sender::Follower(s_rows.len());
+            let (sj, pj) = (head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[])));
+            s_rows.push(NeighbourTerm {
+                from,
+                weight: w,
+                received: sj.to_vec(),
+                term: (0..M).map(|k| w * (sj[k] - si[k])).collect(),
+            });
+            p_rows.push(NeighbourTerm {
+                from,
+                weight: w,
+                received: pj.to_vec(),
+                term: (0..M).map(|k| w * (pj[k] - pi[k])).collect(),
+            });
+        });
+        let m = self.chi.len();
+        let mut sent = Section::new(
+            "Transmitted: s_i = (k_s,i + I) e2_i   and   p_i = α2 s_i + χ_i Sgn(e2_i)",
+        );
+        sent.gains = vec![
+            Gain::scalar("α2", self.alpha2),
+            Gain::diagonal_of("k_s", &self.k_s(), m),
+            Gain::diagonal("χ", &self.chi),
+        ];
+        sent.terms = vec![
+            Term::new(
+                Role::Given,
+                "s_i",
+                "sent to the neighbours' (8)",
+                Quantity::Effort,
+                si,
+            ),
+            Term::new(
+                Role::Given,
+                "p_i",
+                "sent to the neighbours' (9)",
+                Quantity::EffortRate,
+                pi,
+            ),
+        ];
+        let mut eq8 = Section::new(
+            "(8)  τ_i = Σ_j a_ij (s_j − s_i) − b_i s_i + ν_i   (follower neighbours j)",
+        );
+        eq8.number = Some("(8)");
+        eq8.neighbours = Some(NeighbourSum {
+            received_header: "s_j (received)".into(),
+            term_header: "a_ij (s_j − s_i)".into(),
+            quantity: Quantity::Effort,
+            rows: s_rows,
+        });
+        let leaders = |v: &[f64; M]| (0..M).map(|k| -b * v[k]).collect::<Vec<f64>>();
+        eq8.terms = vec![
+            Term::new(
+                Role::Part,
+                "−b_i s_i",
+                "the leaders' term, b_i = Σ_l a_il",
+                Quantity::Effort,
+                leaders(&si),
+            )
+            .weighted(b),
+            Term::new(
+                Role::Part,
+                "ν_i",
+                "the law's integrated state (eq. 9)",
+                Quantity::Effort,
+                head::<M>(z),
+            ),
+            Term::new(
+                Role::Total,
+                "τ_i",
+                "the commanded input",
+                Quantity::Effort,
+                tau,
+            )
+            .named("tau_i"),
+        ];
+        let mut eq9 = Section::new("(9)  ν̇_i = Σ_j a_ij (p_j − p_i) − b_i p_i");
+        eq9.number = Some("(9)");
+        eq9.notes.push(
+            "a_ij (p_j − p_i) = a_ij((k_s,j+I)α2_j e2_j − (k_s,i+I)α2_i e2_i) + a_ij(χ_j Sgn(e2_j) − χ_i Sgn(e2_i)), the paper's two sums; ν_i is the integral of ν̇_i."
+                .into(),
+        );
+        eq9.neighbours = Some(NeighbourSum {
+            received_header: "p_j (received)".into(),
+            term_header: "a_ij (p_j − p_i)".into(),
+            quantity: Quantity::EffortRate,
+            rows: p_rows,
+        });
+        eq9.terms = vec![
+            Term::new(
+                Role::Part,
+                "−b_i p_i",
+                "the leaders' term, b_i = Σ_l a_il",
+                Quantity::EffortRate,
+                leaders(&pi),
+            )
+            .weighted(b),
+            Term::new(
+                Role::Total,
+                "ν̇_i",
+                "the rate of the law's state",
+                Quantity::EffortRate,
+                nu_dot,
+            )
+            .named("nu_dot_i"),
+        ];
+        Explanation {
+            title: "The paper's law, eqs. (8)–(9)".into(),
+            caveat: None,
+            sections: vec![e2_section(self.alpha1, e, &e2), sent, eq8, eq9],
         }
     }
 

@@ -6,6 +6,7 @@
 
 use super::super::scenario::MatrixSpec;
 use super::super::validate::Report;
+use super::explain::{Explanation, Gain, Quantity, Role, Section, Term};
 use super::{Condition, ControlLaw, Errors, Guarantee, Inbox, gains};
 use serde::{Deserialize, Serialize};
 
@@ -94,6 +95,58 @@ impl ControlLaw for PdLaw {
         let (p, d) = self.terms(e);
         for k in 0..M {
             tau[k] = -p[k] - d[k];
+        }
+    }
+
+    fn explain<const M: usize>(
+        &self,
+        e: &Errors<M>,
+        own: &[f64],
+        inbox: &Inbox<'_>,
+        z: &[f64],
+    ) -> Explanation {
+        let mut tau = [0.0; M];
+        self.input(e, own, inbox, z, &mut tau, &mut []);
+        let (p, d) = self.terms(e);
+        let m = (self.k_p.len() as f64).sqrt() as usize;
+        let mut s = Section::new("τ_i = −k_p e1_i − k_d ė1_i");
+        s.gains = vec![
+            Gain::diagonal_of("k_p", &self.k_p, m),
+            Gain::diagonal_of("k_d", &self.k_d, m),
+        ];
+        // −p − d is (−p) + (−d) exactly, so the parts add up to `input`'s τ bit for bit.
+        let neg = |v: [f64; M]| v.map(|x| -x);
+        s.terms = vec![
+            Term::new(
+                Role::Part,
+                "−k_p e1_i",
+                "the proportional term",
+                Quantity::Effort,
+                neg(p),
+            ),
+            Term::new(
+                Role::Part,
+                "−k_d ė1_i",
+                "the derivative term",
+                Quantity::Effort,
+                neg(d),
+            ),
+            Term::new(
+                Role::Total,
+                "τ_i",
+                "the commanded input",
+                Quantity::Effort,
+                tau,
+            )
+            .named("tau_i"),
+        ];
+        Explanation {
+            title: "PD baseline".into(),
+            caveat: Some(
+                "runs the PD baseline, not the paper's law: eqs. (8)–(9) do not apply; its own law is below."
+                    .into(),
+            ),
+            sections: vec![s],
         }
     }
 

@@ -6,6 +6,7 @@
 
 use super::super::scenario::MatrixSpec;
 use super::super::validate::Report;
+use super::explain::{Explanation, Gain, Quantity, Role, Section, Term, e2_section};
 use super::{Condition, ControlLaw, Errors, Guarantee, Inbox, gains, head, sgn};
 use serde::{Deserialize, Serialize};
 
@@ -113,6 +114,58 @@ impl ControlLaw for SlidingModeLaw {
         let (_, ks, switching) = self.terms(e);
         for k in 0..M {
             tau[k] = -ks[k] - switching[k];
+        }
+    }
+
+    fn explain<const M: usize>(
+        &self,
+        e: &Errors<M>,
+        own: &[f64],
+        inbox: &Inbox<'_>,
+        z: &[f64],
+    ) -> Explanation {
+        let mut tau = [0.0; M];
+        self.input(e, own, inbox, z, &mut tau, &mut []);
+        let (e2, ks, switching) = self.terms(e);
+        let m = self.beta.len();
+        let mut s = Section::new("τ_i = −k_s e2_i − β Sgn(e2_i)");
+        s.gains = vec![
+            Gain::diagonal_of("k_s", &self.k_s, m),
+            Gain::diagonal("β", &self.beta),
+        ];
+        // −a − b is (−a) + (−b) exactly, so the parts add up to `input`'s τ bit for bit.
+        let neg = |v: [f64; M]| v.map(|x| -x);
+        s.terms = vec![
+            Term::new(
+                Role::Part,
+                "−k_s e2_i",
+                "the linear term",
+                Quantity::Effort,
+                neg(ks),
+            ),
+            Term::new(
+                Role::Part,
+                "−β Sgn(e2_i)",
+                "the switching term",
+                Quantity::Effort,
+                neg(switching),
+            ),
+            Term::new(
+                Role::Total,
+                "τ_i",
+                "the commanded input",
+                Quantity::Effort,
+                tau,
+            )
+            .named("tau_i"),
+        ];
+        Explanation {
+            title: "Sliding-mode baseline".into(),
+            caveat: Some(
+                "runs the sliding-mode baseline, not the paper's law: eqs. (8)–(9) do not apply; its own law is below."
+                    .into(),
+            ),
+            sections: vec![e2_section(self.alpha1, e, &e2), s],
         }
     }
 
