@@ -3,6 +3,7 @@
 //! against one font database holding only the shipped font, so the three formats show the same
 //! glyphs on every machine.
 
+use crate::figures::FigureSize;
 use anyhow::{Context as _, anyhow};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
@@ -44,25 +45,6 @@ impl Default for Formats {
             svg: true,
             pdf: false,
             png: false,
-        }
-    }
-}
-
-/// A figure's physical size; the height defaults per figure (¾ of the width, taller for a Fig. 4
-/// with many panels).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FigureSize {
-    /// Width [CSS px, 1/96 in] (default: 800, i.e. 8.33 in).
-    pub width_px: f64,
-    /// Height [CSS px] (default: none, chosen per figure).
-    pub height_px: Option<f64>,
-}
-
-impl Default for FigureSize {
-    fn default() -> Self {
-        Self {
-            width_px: 800.0,
-            height_px: None,
         }
     }
 }
