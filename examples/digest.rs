@@ -6,7 +6,9 @@
 //! NAME is a preset or `swarm-auv-N` / `swarm-di-N`; `@SECS` replaces its horizon (as `--t-end`);
 //! `--steps N` runs every NAME to exactly N steps instead; NAME may also be a whole-experiment link
 //! (`#e=…`). `--link PRESET SECS [PATH=VALUE...]` prints a link to PRESET with the edits, opening
-//! at SECS (what the web E2E test opens in the browser). Exit 2 on a bad argument.
+//! at SECS (what the web E2E test opens in the browser). `--figures NAME SECS DIR` writes Figs. 2–5 of
+//! NAME run to SECS as `containment run NAME --t-end SECS` draws them (DIR/fig2_top.svg …), for the web
+//! E2E test to compare with the browser's. Exit 2 on a bad argument.
 
 use containment::digest;
 
@@ -24,8 +26,10 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run(args: Vec<String>) -> Result<String, String> {
-    if let Some(("--link", rest)) = args.split_first().map(|(a, r)| (a.as_str(), r)) {
-        return make_link(rest);
+    match args.split_first().map(|(a, r)| (a.as_str(), r)) {
+        Some(("--link", rest)) => return make_link(rest),
+        Some(("--figures", rest)) => return write_figures(rest),
+        _ => {}
     }
     let mut steps: Option<u64> = None;
     let mut specs = Vec::new();
@@ -84,4 +88,26 @@ fn make_link(args: &[String]) -> Result<String, String> {
         return Err(format!("the link's scenario is invalid:\n{report}"));
     }
     Ok(exp.to_link(""))
+}
+
+/// `--figures NAME SECS DIR`: the four SVGs of NAME run to SECS, written into DIR; prints their paths.
+fn write_figures(args: &[String]) -> Result<String, String> {
+    let [name, secs, dir] = args else {
+        return Err("usage: digest --figures NAME SECS DIR".into());
+    };
+    let t: f64 = secs
+        .parse()
+        .map_err(|e| format!("--figures {name} {secs}: {e}"))?;
+    let scenario = digest::named_scenario(name).ok_or_else(|| format!("no scenario {name:?}"))?;
+    let (run, _diverged) = digest::run_like_cli(&scenario, Some(t))?;
+    let dir = std::path::Path::new(dir);
+    std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
+    let mut written = Vec::new();
+    for (stem, svg) in containment::figures::render_run(&run) {
+        let svg = svg.map_err(|e| format!("{stem}: {e:#}"))?;
+        let path = dir.join(format!("{stem}.svg"));
+        std::fs::write(&path, svg).map_err(|e| format!("writing {}: {e}", path.display()))?;
+        written.push(path.display().to_string());
+    }
+    serde_json::to_string_pretty(&written).map_err(|e| e.to_string())
 }

@@ -186,6 +186,19 @@ pub fn digest_of(run: &Run, error: Option<String>) -> Result<RunDigest, String> 
 /// # Errors
 /// The scenario is invalid (the message lists every field at fault), or the CSV could not be formatted.
 pub fn run_digest(scenario: &Scenario, secs: Option<f64>) -> Result<RunDigest, String> {
+    let (run, error) = run_like_cli(scenario, secs)?;
+    digest_of(&run, error)
+}
+
+/// Run `scenario` as `containment run` does (history budget, horizon `secs` when given, as
+/// `--t-end`); returns the run and, if it diverged, why (the run then ends at the failure).
+///
+/// # Errors
+/// The scenario is invalid (the message lists every field at fault).
+pub fn run_like_cli(
+    scenario: &Scenario,
+    secs: Option<f64>,
+) -> Result<(Run, Option<String>), String> {
     let mut s = scenario.clone();
     if let Some(t) = secs {
         s.integration.t_end_secs = t;
@@ -193,7 +206,7 @@ pub fn run_digest(scenario: &Scenario, secs: Option<f64>) -> Result<RunDigest, S
     let mut run =
         Run::new(&s, DEFAULT_HISTORY_BYTES).map_err(|r| format!("invalid scenario:\n{r}"))?;
     let result = run.run_to(s.integration.t_end_secs, |_| {});
-    digest_of(&run, result.err().map(|e| e.to_string()))
+    Ok((run, result.err().map(|e| e.to_string())))
 }
 
 /// [`run_digest`] to exactly `steps` RK4 steps (the horizon is `steps · dt`), for comparing with a

@@ -54,6 +54,25 @@ pub fn write_csv_hashed<W: std::io::Write>(run: &Run, out: W) -> Result<u64, csv
 /// Write the recorded history as CSV (one row per sample). Floats are written with Rust's
 /// shortest round-trip formatting, so the bytes are a deterministic function of the run.
 pub fn write_csv<W: std::io::Write>(run: &Run, out: W) -> Result<(), csv::Error> {
+    write_csv_where(run, out, |_| true)
+}
+
+/// [`write_csv`] with only the rows whose time is in `t_lo..=t_hi` [s] (the header is the same).
+pub fn write_csv_window<W: std::io::Write>(
+    run: &Run,
+    out: W,
+    t_lo: f64,
+    t_hi: f64,
+) -> Result<(), csv::Error> {
+    write_csv_where(run, out, |t| t >= t_lo && t <= t_hi)
+}
+
+/// [`write_csv`] of the samples whose time `keep` accepts.
+fn write_csv_where<W: std::io::Write>(
+    run: &Run,
+    out: W,
+    keep: impl Fn(f64) -> bool,
+) -> Result<(), csv::Error> {
     let sim = run.sim();
     let (m, nf) = (sim.dim(), sim.num_followers());
     let mut w = csv::Writer::from_writer(out);
@@ -61,7 +80,7 @@ pub fn write_csv<W: std::io::Write>(run: &Run, out: W) -> Result<(), csv::Error>
     let actuators = has_actuators(run);
     // One text buffer per column, reused row after row: no allocation per cell.
     let mut row = Cells::default();
-    for s in run.recorder().samples() {
+    for s in run.recorder().samples().iter().filter(|s| keep(s.t_secs)) {
         row.clear();
         row.push(s.t_secs);
         s.leader_q.iter().for_each(|&v| row.push(v));
@@ -139,6 +158,15 @@ impl Cells {
 pub fn csv_string(run: &Run) -> String {
     let mut buf = Vec::new();
     match write_csv(run, &mut buf) {
+        Ok(()) => String::from_utf8(buf).unwrap_or_default(),
+        Err(e) => format!("# CSV export failed: {e}\n"),
+    }
+}
+
+/// The CSV of the samples in `t_lo..=t_hi` [s] as a string (the app's "visible window" download).
+pub fn csv_string_window(run: &Run, t_lo: f64, t_hi: f64) -> String {
+    let mut buf = Vec::new();
+    match write_csv_window(run, &mut buf, t_lo, t_hi) {
         Ok(()) => String::from_utf8(buf).unwrap_or_default(),
         Err(e) => format!("# CSV export failed: {e}\n"),
     }

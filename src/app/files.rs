@@ -29,18 +29,31 @@ pub enum FileEvent {
     Saved(String),
     /// Reading or writing failed; the message says why.
     Failed(String),
+    /// Native: a folder was chosen for a PNG frame sequence ([`Files::pick_frames_folder`]).
+    #[cfg(not(target_arch = "wasm32"))]
+    FramesFolder(std::path::PathBuf),
+    /// Web: bytes made asynchronously (the WebM video) to be offered as a download.
+    #[cfg(target_arch = "wasm32")]
+    Save {
+        /// File name.
+        name: String,
+        /// Contents.
+        bytes: Vec<u8>,
+    },
 }
 
 /// The channel between dialogs and the app.
 pub struct Files {
     tx: Sender<FileEvent>,
     rx: Receiver<FileEvent>,
+    /// Tests: saved files are kept here (name, bytes) instead of asking for a path.
+    kept: Option<Vec<(String, Vec<u8>)>>,
 }
 
 impl Default for Files {
     fn default() -> Self {
         let (tx, rx) = channel();
-        Self { tx, rx }
+        Self { tx, rx, kept: None }
     }
 }
 
@@ -92,6 +105,12 @@ impl Files {
                 });
             }
         }
+    }
+
+    /// Web: where asynchronous work sends its results ([`FileEvent::Save`], failures).
+    #[cfg(target_arch = "wasm32")]
+    pub fn sender(&self) -> Sender<FileEvent> {
+        self.tx.clone()
     }
 
     /// Finished operations since the last call.
@@ -154,8 +173,117 @@ impl Files {
         });
     }
 
+    /// Headless tests: keep every saved file in memory (see [`Self::take_kept`]) instead of
+    /// opening a dialog or starting a download.
+    pub fn keep_in_memory(&mut self) {
+        self.kept.get_or_insert_with(Vec::new);
+    }
+
+    /// The files saved since the last call while [`Self::keep_in_memory`] is on, in order.
+    pub fn take_kept(&mut self) -> Vec<(String, Vec<u8>)> {
+        self.kept.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    /// Save several files together: natively into a folder the user picks (each under its
+    /// name), on the web as one download each. `what` names them in messages ("4 figures").
+    pub fn save_all(&mut self, ctx: &egui::Context, what: &str, files: Vec<(String, Vec<u8>)>) {
+        if let Some(kept) = self.kept.as_mut() {
+            kept.extend(files);
+            return;
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let tx = self.tx.clone();
+            let ctx = ctx.clone();
+            let what = what.to_owned();
+            let spawned = std::thread::Builder::new()
+                .name("save-folder-dialog".into())
+                .spawn(move || {
+                    let asked = std::time::Instant::now();
+                    let picked = rfd::FileDialog::new()
+                        .set_title(format!("Folder for the {what}"))
+                        .pick_folder();
+                    if picked.is_none() && asked.elapsed() < NO_DIALOG_SECS {
+                        let _ = tx.send(FileEvent::Failed(NO_DIALOG.into()));
+                    }
+                    if let Some(dir) = picked {
+                        let written: Result<Vec<String>, String> = files
+                            .iter()
+                            .map(|(name, bytes)| {
+                                let path = dir.join(name);
+                                std::fs::write(&path, bytes)
+                                    .map(|()| name.clone())
+                                    .map_err(|e| format!("could not write {}: {e}", path.display()))
+                            })
+                            .collect();
+                        let _ = tx.send(match written {
+                            Ok(names) => FileEvent::Saved(format!(
+                                "saved {} into {}",
+                                names.join(", "),
+                                dir.display()
+                            )),
+                            Err(e) => FileEvent::Failed(e),
+                        });
+                    }
+                    ctx.request_repaint();
+                });
+            if let Err(e) = spawned {
+                let _ = self.tx.send(FileEvent::Failed(format!(
+                    "could not open a folder dialog: {e}"
+                )));
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let mut failed = Vec::new();
+            for (name, bytes) in &files {
+                if let Err(e) = super::web::download(name, bytes) {
+                    failed.push(e);
+                }
+            }
+            let _ = self.tx.send(if failed.is_empty() {
+                FileEvent::Saved(format!("downloaded the {what}"))
+            } else {
+                FileEvent::Failed(failed.join("; "))
+            });
+            ctx.request_repaint();
+        }
+    }
+
+    /// Native: ask for a folder to write a PNG frame sequence into; it arrives as
+    /// [`FileEvent::FramesFolder`].
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn pick_frames_folder(&self, ctx: &egui::Context) {
+        let tx = self.tx.clone();
+        let ctx = ctx.clone();
+        let spawned = std::thread::Builder::new()
+            .name("frames-folder-dialog".into())
+            .spawn(move || {
+                let asked = std::time::Instant::now();
+                let picked = rfd::FileDialog::new()
+                    .set_title("Folder for the PNG frames of the 3D view")
+                    .pick_folder();
+                if picked.is_none() && asked.elapsed() < NO_DIALOG_SECS {
+                    let _ = tx.send(FileEvent::Failed(NO_DIALOG.into()));
+                }
+                if let Some(dir) = picked {
+                    let _ = tx.send(FileEvent::FramesFolder(dir));
+                }
+                ctx.request_repaint();
+            });
+        if let Err(e) = spawned {
+            let _ = self.tx.send(FileEvent::Failed(format!(
+                "could not open a folder dialog: {e}"
+            )));
+        }
+    }
+
     /// Save `bytes` under a user-chosen path (native) or as a download named `file_name` (web).
-    pub fn save(&self, ctx: &egui::Context, file_name: String, bytes: Vec<u8>) {
+    pub fn save(&mut self, ctx: &egui::Context, file_name: String, bytes: Vec<u8>) {
+        if let Some(kept) = self.kept.as_mut() {
+            kept.push((file_name, bytes));
+            return;
+        }
         let tx = self.tx.clone();
         let ctx = ctx.clone();
         #[cfg(not(target_arch = "wasm32"))]

@@ -4,12 +4,13 @@
 //! at a fixed dt ([`stepper`]); each frame it builds a plain [`scene::Scene3d`] ([`build`]) for
 //! the 3D view, and draws (in `panels`) the run controls, the live gain panel ([`gains`]), the
 //! graph editor ([`topology`]), the vehicle panel ([`vehicle`]), the plots ([`plots`]) and the history scrubber. Colours come from
-//! [`theme`]. Files go through [`files`]. The UI is a
+//! [`theme`]. Files go through [`files`]; the Export menu (figures, CSV, pictures, video) is [`exports`]. The UI is a
 //! function of `&mut self` and an `egui::Ui` ([`ContainmentApp::ui_root`]), so headless tests
 //! drive exactly what a window shows.
 
 pub mod build;
 pub mod compare;
+pub mod exports;
 pub mod files;
 pub mod gains;
 mod panels;
@@ -166,6 +167,10 @@ pub struct ContainmentApp {
     minimal: bool,
     /// The last link copied (tests and the status read it; the clipboard may be unavailable).
     last_link: Option<String>,
+    /// The Export menu's picture and video state.
+    exports: exports::Exports,
+    /// The last frame had a wgpu renderer (the 3D view can be captured).
+    gpu: bool,
 }
 
 impl ContainmentApp {
@@ -267,6 +272,8 @@ impl ContainmentApp {
             link_form: share::OpenLinkForm::default(),
             minimal: false,
             last_link: None,
+            exports: exports::Exports::default(),
+            gpu: false,
             topo: TopologyEditor::new(&run),
             run,
             original: scenario,
@@ -572,6 +579,10 @@ impl ContainmentApp {
                 }
                 FileEvent::Saved(msg) => self.notice = Some(msg),
                 FileEvent::Failed(msg) => self.error = Some(msg),
+                #[cfg(not(target_arch = "wasm32"))]
+                FileEvent::FramesFolder(dir) => self.frames_folder_chosen(dir),
+                #[cfg(target_arch = "wasm32")]
+                FileEvent::Save { name, bytes } => self.files.save(ctx, name, bytes),
             }
         }
     }
@@ -652,6 +663,7 @@ impl ContainmentApp {
     /// 3D view; without one a flat top view drawn by egui stands in for it.
     pub fn ui_root(&mut self, ui: &mut egui::Ui, gpu: bool) {
         let real_dt = f64::from(ui.input(|i| i.unstable_dt));
+        self.gpu = gpu;
         if self.applied_theme.is_none() {
             theme::install_fonts(ui.ctx());
         }
@@ -693,6 +705,7 @@ impl ContainmentApp {
         });
         self.swarm_window(ui.ctx());
         self.open_link_window(ui.ctx());
+        self.poll_exports(ui.ctx());
 
         if self.playing && self.scrub.is_none() || self.sweep.running() || self.seek.is_some() {
             ui.ctx().request_repaint();

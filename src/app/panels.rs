@@ -79,6 +79,7 @@ impl ContainmentApp {
                     ui.close();
                 }
             });
+            ui.menu_button("Export", |ui| self.export_menu(ui));
             ui.menu_button("View", |ui| {
                 ui.checkbox(
                     &mut self.settings.side_panel,

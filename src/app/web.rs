@@ -4,7 +4,8 @@
 //! the app wrapped in [`WebShell`], which after every frame writes a plain JS object to `window.__containment`
 //! (sim time, playing, fps, real-time factor, digest, rendering backend …) so end-to-end tests read state
 //! instead of guessing from pixels. A panic replaces the loading/crash area's text with the panic message,
-//! so a failure is never a frozen canvas. [`download`] saves bytes through a Blob link (CSV, scenarios).
+//! so a failure is never a frozen canvas. [`download`] saves bytes through a Blob link (CSV, scenarios,
+//! figures, pictures); [`video_start`]/[`video_stop`] drive the WebM recorder of `web/loader.js`.
 
 use std::collections::VecDeque;
 
@@ -159,6 +160,8 @@ fn mime_type_for(filename: &str) -> &'static str {
         Some("json") => "application/json",
         Some("toml") => "application/toml",
         Some("svg") => "image/svg+xml",
+        Some("png") => "image/png",
+        Some("webm") => "video/webm",
         _ => "application/octet-stream",
     }
 }
@@ -317,6 +320,9 @@ impl eframe::App for WebShell {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        for what in EXPORT_REQUESTS.with(|q| std::mem::take(&mut *q.borrow_mut())) {
+            self.app.export(ui.ctx(), what);
+        }
         self.app.ui(ui, frame);
         let now_ms = now_ms();
         self.frames += 1;
@@ -547,4 +553,116 @@ fn named_scenario(name: &str) -> Result<crate::sim::Scenario, String> {
 fn to_js_object(value: &impl serde::Serialize) -> Result<JsValue, JsValue> {
     let text = serde_json::to_string(value).map_err(|e| format!("could not serialise: {e}"))?;
     js_sys::JSON::parse(&text)
+}
+
+/// Name of the `window` property holding the WebM recorder helper (`web/loader.js`).
+const VIDEO_KEY: &str = "__containment_video";
+
+/// The recorder helper's method `name`, bound to the helper.
+fn video_method(name: &str) -> Result<(JsValue, js_sys::Function), String> {
+    let window = web_sys::window().ok_or("video: no window")?;
+    let helper = js_sys::Reflect::get(&window, &VIDEO_KEY.into())
+        .ok()
+        .filter(|h| h.is_object())
+        .ok_or("video: the page has no recorder (web/loader.js sets window.__containment_video)")?;
+    let f = js_sys::Reflect::get(&helper, &name.into())
+        .ok()
+        .and_then(|f| f.dyn_into::<js_sys::Function>().ok())
+        .ok_or_else(|| format!("video: the recorder has no {name}()"))?;
+    Ok((helper, f))
+}
+
+/// Start recording the canvas region `[x, y, width, height]` [canvas px] as WebM.
+///
+/// # Errors
+/// No recorder in the page, or the browser refused (no MediaRecorder, no WebM).
+pub fn video_start(rect_px: [f32; 4]) -> Result<(), String> {
+    let (helper, start) = video_method("start")?;
+    let args = js_sys::Array::new();
+    for v in rect_px {
+        args.push(&JsValue::from_f64(f64::from(v)));
+    }
+    start
+        .apply(&helper, &args)
+        .map(|_| ())
+        .map_err(|e| format!("video: {}", js_error_text(&e)))
+}
+
+/// Stop the recorder; once the browser hands over the WebM, it is offered as `name` (through
+/// `tx`, so the download goes through the files layer), or the failure is reported.
+pub fn video_stop(
+    ctx: &egui::Context,
+    name: String,
+    tx: std::sync::mpsc::Sender<super::files::FileEvent>,
+) {
+    use super::files::FileEvent;
+    let ctx = ctx.clone();
+    let promise = video_method("stop").and_then(|(helper, stop)| {
+        stop.call0(&helper)
+            .map_err(|e| format!("video: {}", js_error_text(&e)))?
+            .dyn_into::<js_sys::Promise>()
+            .map_err(|_| "video: stop() did not return a Promise".to_owned())
+    });
+    wasm_bindgen_futures::spawn_local(async move {
+        let bytes = async {
+            let blob = wasm_bindgen_futures::JsFuture::from(promise?)
+                .await
+                .map_err(|e| format!("video: {}", js_error_text(&e)))?
+                .dyn_into::<web_sys::Blob>()
+                .map_err(|_| "video: the recorder did not give a Blob".to_owned())?;
+            let buffer = wasm_bindgen_futures::JsFuture::from(blob.array_buffer())
+                .await
+                .map_err(|e| format!("video: reading the WebM: {}", js_error_text(&e)))?;
+            Ok::<Vec<u8>, String>(js_sys::Uint8Array::new(&buffer).to_vec())
+        }
+        .await;
+        let ev = match bytes {
+            Ok(bytes) if bytes.is_empty() => {
+                FileEvent::Failed("video: the recording is empty (no frame was captured)".into())
+            }
+            Ok(bytes) => FileEvent::Save { name, bytes },
+            Err(e) => FileEvent::Failed(e),
+        };
+        let _ = tx.send(ev);
+        ctx.request_repaint();
+    });
+}
+
+thread_local! {
+    /// Exports asked for by the page ([`containment_export`]), made at the start of the next frame.
+    static EXPORT_REQUESTS: std::cell::RefCell<Vec<super::exports::Export>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Do what the Export menu entry `what` does on the next frame (`figures`, `fig2_top` …
+/// `fig5_effort`, `csv-window`, `csv-all`, `scenario`, `picture`, `video-start`, `video-stop`); the
+/// result arrives as a download. For the e2e test, which cannot click inside the canvas menus reliably.
+///
+/// # Errors
+/// An unknown name.
+#[wasm_bindgen]
+pub fn containment_export(what: &str) -> Result<(), JsValue> {
+    let export = super::exports::Export::parse(what).ok_or_else(|| {
+        format!("containment_export: unknown export {what:?} (figures, fig2_top, fig3_front, fig4_errors, fig5_effort, csv-window, csv-all, scenario, picture, video-start, video-stop)")
+    })?;
+    EXPORT_REQUESTS.with(|q| q.borrow_mut().push(export));
+    Ok(())
+}
+
+/// Run the scenario `name` as `containment run NAME --t-end SECS` does (its own horizon when
+/// `undefined`) and return Figs. 2–5 as SVG text, `{fig2_top, fig3_front, fig4_errors, fig5_effort}`:
+/// the e2e test compares them with the native CLI's files byte for byte. Blocks the page for the run.
+///
+/// # Errors
+/// An unknown name, an invalid scenario or a figure that could not be drawn.
+#[wasm_bindgen]
+pub fn containment_figures(name: &str, secs: Option<f64>) -> Result<JsValue, JsValue> {
+    let scenario = named_scenario(name)?;
+    let (run, _diverged) = crate::digest::run_like_cli(&scenario, secs)?;
+    let mut out = serde_json::Map::new();
+    for (stem, svg) in crate::figures::render_run(&run) {
+        let svg = svg.map_err(|e| format!("containment_figures: {stem}: {e:#}"))?;
+        out.insert(stem.to_owned(), serde_json::Value::String(svg));
+    }
+    to_js_object(&out)
 }

@@ -146,6 +146,12 @@ fn finish_svg(svg: String, page: Page) -> String {
     }
 }
 
+/// The SVG text of Figs. 2–5 of a live run at the default size, paired with their file stems:
+/// exactly what `containment run` writes for it (the app's and the browser's figure export).
+pub fn render_run(run: &crate::sim::Run) -> Vec<(&'static str, anyhow::Result<String>)> {
+    render_all(&FigureData::from_run(run), &FigureSize::default())
+}
+
 /// The SVG text of Figs. 2–5, paired with their file stems ([`FIGURE_STEMS`] order).
 pub fn render_all(
     data: &FigureData,

@@ -4,9 +4,12 @@
 //! input into [`Camera`] moves, `frame` flattens the scene into instances, line segments and
 //! faces, and a `renderer::SceneCallback` uploads and draws them inside egui's render pass
 //! (pipelines installed once by [`install`]). Axis labels are egui text placed by projecting the
-//! axis tips with the same camera matrix, so they sit exactly on the GPU-drawn axes.
+//! axis tips with the same camera matrix, so they sit exactly on the GPU-drawn axes. A picture of
+//! the view ([`View3d::request_picture`], the PNG export and the native frame sequence) is the
+//! same draw into an offscreen texture ([`capture`]).
 
 mod camera;
+pub mod capture;
 mod frame;
 mod mesh;
 mod renderer;
@@ -15,7 +18,8 @@ use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Vec2};
 use glam::Vec3;
 
 pub use camera::{Camera, ViewKind};
-pub use renderer::{DEPTH_FORMAT, install};
+pub use capture::Image;
+pub use renderer::{DEPTH_FORMAT, install, install_into};
 
 use super::scene::{Rgba, Scene3d};
 use frame::{BuildParams, Theme};
@@ -43,6 +47,12 @@ pub struct View3d {
     /// Geometry arrays handed back by dropped callbacks, reused to avoid per-frame allocation.
     #[serde(skip)]
     geometry_pool: renderer::GeometryPool,
+    /// An offscreen picture asked for or under way.
+    #[serde(skip)]
+    capture: capture::Capture,
+    /// The view's rectangle when last drawn: x, y, width, height [physical px].
+    #[serde(skip)]
+    rect_px: Option<[f32; 4]>,
 }
 
 fn yes() -> bool {
@@ -59,6 +69,8 @@ impl Default for View3d {
             needs_fit: true,
             marker_radius: None,
             geometry_pool: Default::default(),
+            capture: Default::default(),
+            rect_px: None,
         }
     }
 }
@@ -78,6 +90,35 @@ impl View3d {
     /// Keep the camera as it is (a link's camera): cancel a pending re-frame.
     pub fn keep_camera(&mut self) {
         self.needs_fit = false;
+    }
+
+    /// Ask for a picture of the view at `scale` × its pixel size, rendered offscreen on the next
+    /// frame the view is drawn; collect it with [`Self::take_picture`]. False while another is
+    /// under way.
+    pub fn request_picture(&self, scale: u32) -> bool {
+        self.capture.request(scale)
+    }
+
+    /// The picture asked for, once it is ready (or why it failed).
+    pub fn take_picture(&self) -> Option<Result<Image, String>> {
+        self.capture.take()
+    }
+
+    /// A picture is asked for or being read back.
+    pub fn picture_pending(&self) -> bool {
+        self.capture.busy()
+    }
+
+    /// The view's size when it was last drawn [physical px] (`None` before the first frame):
+    /// a picture at scale 1 has this size.
+    pub fn size_px(&self) -> Option<[u32; 2]> {
+        self.rect_px
+            .map(|[_, _, w, h]| [w, h].map(|v| v.round().max(1.0) as u32))
+    }
+
+    /// Where the view was last drawn: x, y, width, height [physical px from the window's corner].
+    pub fn rect_px(&self) -> Option<[f32; 4]> {
+        self.rect_px
     }
 
     /// Draw `scene` filling the available space, handling orbit/pan/zoom input.
@@ -152,6 +193,12 @@ impl View3d {
         let basis = self.camera.basis();
         let light = (basis.back + 0.8 * basis.up - 0.4 * basis.right).normalize();
         let ppp = ui.ctx().pixels_per_point();
+        self.rect_px = Some([
+            rect.min.x * ppp,
+            rect.min.y * ppp,
+            rect.width() * ppp,
+            rect.height() * ppp,
+        ]);
         let uniforms = renderer::Uniforms {
             clip_from_world: clip_from_world.to_cols_array_2d(),
             light_dir: light.extend(0.0).into(),
@@ -170,6 +217,11 @@ impl View3d {
                 uniforms,
                 geometry,
                 pool: std::sync::Arc::clone(&self.geometry_pool),
+                capture: self.capture.busy().then(|| {
+                    // Until the read-back is collected, frames keep coming.
+                    ui.ctx().request_repaint();
+                    (self.capture.clone(), ui.visuals().extreme_bg_color)
+                }),
             },
         ));
 

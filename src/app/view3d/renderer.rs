@@ -3,6 +3,9 @@
 //! `CallbackResources`; every frame the view adds a [`SceneCallback`] whose `prepare` uploads
 //! the frame's geometry into grow-only buffers and whose `paint` draws inside egui's render pass.
 //!
+//! With a capture asked for ([`super::capture`]), `prepare` also draws the same geometry into an
+//! offscreen texture at a multiple of the view's size and copies it out for reading back.
+//!
 //! Draw order: grid (translucent, no depth write), meshes and opaque lines (depth-writing),
 //! fading trails, then hull faces (translucent, no depth write) so the hull tints what is behind
 //! it without hiding it.
@@ -13,6 +16,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use egui_wgpu::wgpu;
 use wgpu::util::DeviceExt as _;
 
+use super::capture::{self, Capture, Readback, State};
 use super::frame::{
     FaceVertex, FrameGeometry, LineSegment, MeshInstance, RING_SEGMENTS, RingInstance,
 };
@@ -46,6 +50,8 @@ pub struct SceneCallback {
     pub geometry: FrameGeometry,
     /// Where `geometry` goes back to when the callback is dropped.
     pub pool: GeometryPool,
+    /// A picture of this frame asked for (or still being read back), and the view's background.
+    pub capture: Option<(Capture, egui::Color32)>,
 }
 
 impl Drop for SceneCallback {
@@ -62,16 +68,23 @@ impl Drop for SceneCallback {
 /// with the app's render state (`CreationContext::wgpu_render_state`); `msaa_samples` must be
 /// eframe's `NativeOptions::multisampling` (0 or 1 = off; always 1 on the web).
 pub fn install(render_state: &egui_wgpu::RenderState, msaa_samples: u32) {
-    let resources = Resources::new(
+    install_into(
+        &mut render_state.renderer.write(),
         &render_state.device,
         render_state.target_format,
-        msaa_samples.max(1),
+        msaa_samples,
     );
-    render_state
-        .renderer
-        .write()
-        .callback_resources
-        .insert(resources);
+}
+
+/// [`install`] into a renderer made by hand (headless tests render without a window).
+pub fn install_into(
+    renderer: &mut egui_wgpu::Renderer,
+    device: &wgpu::Device,
+    target_format: wgpu::TextureFormat,
+    msaa_samples: u32,
+) {
+    let resources = Resources::new(device, target_format, msaa_samples.max(1));
+    renderer.callback_resources.insert(resources);
 }
 
 /// Set once the missing-pipelines warning has been logged.
@@ -90,6 +103,9 @@ struct Resources {
     mesh_ranges: [MeshRange; MESH_KINDS],
     /// The target is an sRGB format: write linear colours and let the hardware encode.
     target_is_srgb: bool,
+    /// Colour format and MSAA sample count the pipelines were built for (offscreen captures too).
+    target_format: wgpu::TextureFormat,
+    samples: u32,
     views: HashMap<egui::Id, ViewBuffers>,
 }
 
@@ -326,6 +342,8 @@ impl Resources {
             mesh_indices,
             mesh_ranges,
             target_is_srgb: target_format.is_srgb(),
+            target_format,
+            samples,
             views: HashMap::new(),
         }
     }
@@ -391,6 +409,9 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
             .write(device, queue, bytemuck::cast_slice(&self.geometry.rings));
         view.faces
             .write(device, queue, bytemuck::cast_slice(&self.geometry.faces));
+        if let Some((capture, background)) = &self.capture {
+            self.capture(device, queue, resources, capture, *background);
+        }
         Vec::new()
     }
 
@@ -406,10 +427,22 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         let Some(view) = resources.views.get(&self.view_id) else {
             return;
         };
+        self.draw(render_pass, resources, view);
+    }
+}
+
+impl SceneCallback {
+    /// Every draw of the frame into `render_pass` (the view's pass or an offscreen one).
+    fn draw(
+        &self,
+        render_pass: &mut wgpu::RenderPass<'_>,
+        resources: &Resources,
+        view: &ViewBuffers,
+    ) {
         let g = &self.geometry;
         render_pass.set_bind_group(0, &view.bind_group, &[]);
 
-        let lines = |pass: &mut wgpu::RenderPass<'static>,
+        let lines = |pass: &mut wgpu::RenderPass<'_>,
                      pipeline: &wgpu::RenderPipeline,
                      range: &std::ops::Range<u32>| {
             if range.is_empty() {
@@ -461,6 +494,214 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
             render_pass.set_vertex_buffer(0, view.faces.buffer.slice(..));
             render_pass.draw(0..g.faces.len() as u32, 0..1);
         }
+    }
+
+    /// Advance this view's capture: render a requested one offscreen and start reading it back
+    /// (natively waiting for it), or collect a read-back the browser has finished mapping.
+    fn capture(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        resources: &Resources,
+        capture: &Capture,
+        background: egui::Color32,
+    ) {
+        let Ok(mut state) = capture.0.lock() else {
+            return;
+        };
+        let readback = match std::mem::take(&mut *state) {
+            State::Requested { scale } => {
+                let Some(view) = resources.views.get(&self.view_id) else {
+                    *state = State::Done(Err("3D view picture: the view has no buffers".into()));
+                    return;
+                };
+                match self.render_offscreen(device, queue, resources, view, scale, background) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        *state = State::Done(Err(e));
+                        return;
+                    }
+                }
+            }
+            State::Pending(r) => r,
+            other => {
+                *state = other;
+                return;
+            }
+        };
+        // Natively the copy is waited for now; in the browser the mapping resolves on its own
+        // (WebGPU) or on a later poll (WebGL2), and a later frame collects it.
+        #[cfg(not(target_arch = "wasm32"))]
+        let polled = device.poll(wgpu::PollType::wait_indefinitely());
+        #[cfg(target_arch = "wasm32")]
+        let polled = device.poll(wgpu::PollType::Poll);
+        if let Err(e) = polled {
+            log::warn!("3D view picture: polling the device: {e}");
+        }
+        *state = match capture::mapping_result(&readback) {
+            Some(Ok(())) => State::Done(capture::finish(&readback)),
+            Some(Err(e)) => State::Done(Err(format!("3D view picture: reading back: {e}"))),
+            None => State::Pending(readback),
+        };
+    }
+
+    /// Draw the frame into a texture `scale` × the view's pixel size (same camera and uniforms,
+    /// so line widths and markers scale with it), copy it into a mappable buffer and ask for the
+    /// mapping.
+    fn render_offscreen(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        resources: &Resources,
+        view: &ViewBuffers,
+        scale: u32,
+        background: egui::Color32,
+    ) -> Result<Readback, String> {
+        let bgra = match resources.target_format {
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb => true,
+            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb => false,
+            other => {
+                return Err(format!(
+                    "3D view picture: the window's colour format {other:?} cannot be read back as 8-bit RGBA"
+                ));
+            }
+        };
+        let px = |v: f32| (v.round().max(1.0) as u32).saturating_mul(scale.max(1));
+        let (width, height) = (px(self.uniforms.viewport[0]), px(self.uniforms.viewport[1]));
+        let max = device.limits().max_texture_dimension_2d;
+        if width > max || height > max {
+            return Err(format!(
+                "3D view picture: {width} × {height} px is more than this GPU renders at once ({max} px a side); make the window or the view smaller"
+            ));
+        }
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let format = resources.target_format;
+        let color = texture(
+            "view3d_capture",
+            format,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let color_view = color.create_view(&wgpu::TextureViewDescriptor::default());
+        let msaa_view = (resources.samples > 1).then(|| {
+            texture(
+                "view3d_capture_msaa",
+                format,
+                resources.samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&wgpu::TextureViewDescriptor::default())
+        });
+        let depth_view = texture(
+            "view3d_capture_depth",
+            DEPTH_FORMAT,
+            resources.samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        )
+        .create_view(&wgpu::TextureViewDescriptor::default());
+        // An sRGB target takes linear clear values; a plain one stores them as given.
+        let clear = if resources.target_is_srgb {
+            let [r, g, b, a] = egui::Rgba::from(background).to_array();
+            [r, g, b, a]
+        } else {
+            background.to_normalized_gamma_f32()
+        }
+        .map(f64::from);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("view3d_capture"),
+        });
+        {
+            let (target, resolve) = match &msaa_view {
+                Some(msaa) => (msaa, Some(&color_view)),
+                None => (&color_view, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("view3d_capture"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: clear[0],
+                            g: clear[1],
+                            b: clear[2],
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.draw(&mut pass, resources, view);
+        }
+        let padded_bytes_per_row = capture::padded_bytes_per_row(width);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("view3d_capture_readback"),
+            size: u64::from(padded_bytes_per_row) * u64::from(height),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &color,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_bytes_per_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            size,
+        );
+        // Submitted ahead of egui's own work: it reads only buffers this frame's `prepare` wrote.
+        queue.submit([encoder.finish()]);
+        let mapped = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let done = std::sync::Arc::clone(&mapped);
+        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            if let Ok(mut m) = done.lock() {
+                *m = Some(r.map_err(|e| e.to_string()));
+            }
+        });
+        Ok(Readback {
+            buffer,
+            width,
+            height,
+            padded_bytes_per_row,
+            bgra,
+            mapped,
+        })
     }
 }
 
