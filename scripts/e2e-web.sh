@@ -9,7 +9,8 @@
 #                                  BENCH_FOLLOWERS=1000 (0: no browser bench), BENCH_STEPS=300)
 #
 # Before the browser starts, the native build's run digests (cargo example `digest`, release, no GUI) are written to
-# $E2E_OUT/native-digests.json; the browser run must reproduce every one bit for bit (see web/e2e.mjs).
+# $E2E_OUT/native-digests.json; the browser run must reproduce every one bit for bit (see web/e2e.mjs). The same
+# binary writes Figs. 2–5 of demo-2d to 2 s into $E2E_OUT/figures-native, which the browser's SVGs must equal.
 #
 # Installs what it lacks (Debian chromium, npm playwright-core from web/package-lock.json) and builds the release
 # bundle when dist/ is missing or older than the sources. Rendering is software (SwiftShader): no GPU needed.
@@ -55,6 +56,10 @@ mkdir -p "$OUT"
     "$DIGEST_BIN" --link paper 2 controller.gains.alpha1=0.7 "followers[1].gains.k_s=[90, 100, 100, 1, 5, 70]"
     "$DIGEST_BIN" --link paper-delay 1
 } >"$OUT/links.txt" || die "making the native links failed"
+# Figs. 2–5 of demo-2d run to 2 s, drawn natively (the same code as `containment run demo-2d --t-end 2`): the
+# browser's figures of the same run must be these files byte for byte.
+rm -rf "$OUT/figures-native"
+"$DIGEST_BIN" --figures demo-2d 2 "$OUT/figures-native" >/dev/null || die "writing the native figures failed"
 
 # --- node deps: exactly the lockfile ---------------------------------------------------------------------------
 if [ ! -d web/node_modules/playwright-core ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
@@ -86,6 +91,7 @@ for mode in "${MODES[@]}"; do
     say "running $mode"
     if node web/e2e.mjs --url "$URL" --mode "$mode" --out "$OUT" \
         --native-digests "$OUT/native-digests.json" --digest-bin "$DIGEST_BIN" --links "$OUT/links.txt" \
+        --native-figures "$OUT/figures-native" \
         --bench-followers "${BENCH_FOLLOWERS:-1000}" --bench-steps "${BENCH_STEPS:-300}"; then
         RESULT[$mode]=PASS
     else
@@ -120,6 +126,9 @@ for mode in "${MODES[@]}"; do
         for (const d of r.digests ?? []) console.log(`       digest ${d.spec}: ${d.match ? "match" : "MISMATCH"}`);
         if (r.live_digest) console.log(`       live app at step ${r.live_digest.step_index}: app ${r.live_digest.app}, ` +
             `wasm ${r.live_digest.wasm_run}, native ${r.live_digest.native_run ?? "-"}`);
+        if (r.exports) console.log(`       exports: figures ${r.exports.figures_match ? "= native" : "DIFFER"}, ` +
+            `PNG ${r.exports.picture.width}x${r.exports.picture.height}, WebM ${r.exports.video.bytes} bytes ` +
+            `${r.exports.video.width}x${r.exports.video.height}`);
         if (r.bench) console.log(`       bench ${r.bench.followers} ${r.bench.model}, dt ${r.bench.dt_secs} s: ` +
             `${(r.bench.follower_steps_per_sec / 1e6).toFixed(3)} M follower-steps/s, rtf ${r.bench.real_time_factor.toFixed(3)}`);
     ' "$OUT/$mode.json" "${RESULT[$mode]}" || echo "  ${RESULT[$mode]} $mode (no result file)"

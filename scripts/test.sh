@@ -28,6 +28,8 @@ cargo test --test app_sweep
 cargo test --test app_vehicle
 cargo test --test app_network
 cargo test --test app_link
+step "the Export menu (figures = CLI files, window CSV, 3D-view PNG on a headless wgpu device)"
+cargo test --test app_exports
 step "one hour of simulated time, memory bounded (counting allocator)"
 cargo test --test long_run
 step "native app under Xvfb"

@@ -232,3 +232,38 @@ fn the_3d_view_picture_is_a_png_of_twice_the_view_size() {
     assert_eq!(name, &format!("paper-3d-view-{}x{}.png", 2 * vw, 2 * vh));
     std::fs::write(std::env::temp_dir().join(name), bytes).ok();
 }
+
+#[test]
+fn the_export_menu_saves_through_the_files_layer_and_needs_a_gpu_for_pictures() {
+    // Export ▸ "Trajectory CSV of the whole history…" clicked in the UI saves trajectory.csv's
+    // bytes; without a GPU renderer the picture and video entries are disabled, and asking for a
+    // picture anyway says why instead of waiting forever.
+    let mut app = app_of(demo_2d_to(3.0));
+    app.run_mut().run_to(1.0, |_| {}).expect("runs");
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1400.0, 1000.0))
+        .build_ui_state(|ui, app: &mut ContainmentApp| app.ui_root(ui, false), app);
+    h.run_steps(2);
+    h.get_by_label("Export").click();
+    h.run_steps(2);
+    use egui_kittest::kittest::{NodeT as _, Queryable as _};
+    let picture = h.get_by_label("Picture (PNG, 2× resolution)…");
+    assert!(picture.accesskit_node().is_disabled());
+    h.get_by_label("Trajectory CSV of the whole history…")
+        .click();
+    h.run_steps(2);
+    let saved = h.state_mut().take_saved_files();
+    assert_eq!(saved.len(), 1);
+    assert_eq!(saved[0].0, "demo-2d-trajectory.csv");
+    assert_eq!(
+        saved[0].1,
+        containment::export::csv_string(h.state().run()).into_bytes()
+    );
+    let ctx = egui::Context::default();
+    h.state_mut().export(&ctx, Export::Picture);
+    assert!(
+        h.state()
+            .error_text()
+            .is_some_and(|e| e.contains("no GPU renderer"))
+    );
+}

@@ -1,7 +1,8 @@
 // Browser end-to-end test of the containment web app, driving Debian's Chromium through playwright-core.
 //
 //   node web/e2e.mjs --url http://127.0.0.1:PORT/ --mode webgl2|webgpu [--out DIR] [--timeout-secs N]
-//        [--native-digests FILE] [--digest-bin PATH] [--bench-followers N] [--bench-steps N] [--label NAME]
+//        [--native-digests FILE] [--digest-bin PATH] [--links FILE] [--native-figures DIR] [--bench-followers N]
+//        [--bench-steps N] [--label NAME]
 //
 // It checks, in this order: the page loads and the app publishes its status (window.__containment, written by
 // src/app/web.rs after every frame) without a crash message; the rendering backend is the one the flag set asks
@@ -12,12 +13,15 @@
 // app, paused, has the state digest of a fresh run to its step_index (in the page, and natively through
 // --digest-bin, the example binary). Then it times --bench-followers AUVs at dt = 1 ms in the page (a measurement,
 // no assertion). Then Compare mode: index.html?preset=paper-vs-baselines runs its variants beside the scenario, and
-// each one's time advances with it. Last: no console error or page error happened at any point. It prints the measurements and writes
+// each one's time advances with it. Then the exports: the wasm build's Figs. 2–5 of demo-2d to 2 s equal the native
+// files (--native-figures DIR) byte for byte, and the Export menu's 2× PNG of the 3D view and a 2 s WebM video arrive
+// as downloads that decode (createImageBitmap; a <video> element's loadedmetadata). Last: no console error or page
+// error happened at any point. It prints the measurements and writes
 // DIR/LABEL.png and DIR/LABEL.json (LABEL defaults to MODE). Exit 0 = all checks passed, 1 = a check failed,
 // 2 = bad arguments.
 
 import { spawnSync } from 'node:child_process';
-import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import {
     MODE_FLAGS, sleep, CheckFailed, check, launch, newRecordedPage, readStatus, crashText, waitForStatus,
@@ -27,6 +31,7 @@ import {
 function parseArgs(argv) {
     const args = {
         url: null, mode: null, out: 'target/e2e', timeoutSecs: 180, nativeDigests: null, digestBin: null, links: null,
+        nativeFigures: null,
         benchFollowers: 1000, benchSteps: 200, label: null,
     };
     for (let i = 0; i < argv.length; i++) {
@@ -42,6 +47,7 @@ function parseArgs(argv) {
             case '--native-digests': args.nativeDigests = next(); break;
             case '--digest-bin': args.digestBin = next(); break;
             case '--links': args.links = next(); break;
+            case '--native-figures': args.nativeFigures = next(); break;
             case '--bench-followers': args.benchFollowers = Number(next()); break;
             case '--bench-steps': args.benchSteps = Number(next()); break;
             case '--label': args.label = next(); break;
@@ -61,7 +67,7 @@ function parseArgs(argv) {
 function usage(problem) {
     if (problem) console.error(`e2e: ${problem}`);
     console.error('usage: node web/e2e.mjs --url URL --mode webgl2|webgpu [--out DIR] [--timeout-secs N] ' +
-        '[--native-digests FILE] [--digest-bin PATH] [--links FILE] [--bench-followers N] [--bench-steps N] [--label NAME]');
+        '[--native-digests FILE] [--digest-bin PATH] [--links FILE] [--native-figures DIR] [--bench-followers N] [--bench-steps N] [--label NAME]');
     process.exit(problem ? 2 : 0);
 }
 
@@ -106,6 +112,68 @@ function nativeDigestAt(bin, name, steps) {
     const p = spawnSync(bin, ['--steps', String(steps), name], { encoding: 'utf8', timeout: 120_000 });
     check(p.status === 0, `${bin} --steps ${steps} ${name} failed (${p.status}): ${p.stderr}`);
     return JSON.parse(p.stdout)[0].digest;
+}
+
+/** Do an Export-menu entry through window.__containment_api.export and wait for its download; saved into `dir`. */
+async function exportDownload(page, what, dir, timeoutMs = 60_000) {
+    const [download, r] = await Promise.all([
+        page.waitForEvent('download', { timeout: timeoutMs }),
+        callApi(page, 'export', what),
+    ]);
+    check(!r.missing && r.error === undefined, `export(${what}): ${r.error ?? 'window.__containment_api.export is missing'}`);
+    const path = join(dir, download.suggestedFilename());
+    await download.saveAs(path);
+    return { name: download.suggestedFilename(), path, bytes: readFileSync(path) };
+}
+
+/** Decode a downloaded file in the page: an image through createImageBitmap, a video through a <video> element. */
+async function decodeInPage(page, bytes, kind) {
+    return page.evaluate(async ([b64, kind]) => {
+        const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        if (kind === 'image') {
+            const bmp = await createImageBitmap(new Blob([data], { type: 'image/png' }));
+            const canvas = new OffscreenCanvas(bmp.width, bmp.height);
+            const ctx = canvas.getContext('2d');
+            ctx.drawImage(bmp, 0, 0);
+            const px = ctx.getImageData(0, 0, bmp.width, bmp.height).data;
+            const colours = new Set();
+            for (let i = 0; i < px.length; i += 4) colours.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]);
+            return { width: bmp.width, height: bmp.height, distinct_colours: colours.size };
+        }
+        const url = URL.createObjectURL(new Blob([data], { type: 'video/webm' }));
+        const video = document.createElement('video');
+        video.muted = true;
+        try {
+            const meta = await new Promise((resolve, reject) => {
+                video.onloadedmetadata = () => resolve({ width: video.videoWidth, height: video.videoHeight });
+                video.onerror = () => reject(new Error(`the WebM does not load: ${video.error?.message ?? video.error?.code}`));
+                setTimeout(() => reject(new Error('no loadedmetadata within 10 s')), 10_000);
+                video.src = url;
+            });
+            // A frame 0.8 s in, to see that it shows the scene rather than an empty canvas. (Chromium's drawImage of a
+            // video that has not played yet draws nothing, so it plays muted for a moment first.)
+            video.style.cssText = 'position:fixed;left:0;top:0;width:2px;height:2px;opacity:0;pointer-events:none';
+            document.body.append(video);
+            await video.play();
+            await new Promise((r) => setTimeout(r, 800));
+            video.pause();
+            const c = new OffscreenCanvas(video.videoWidth, video.videoHeight);
+            const ctx = c.getContext('2d');
+            ctx.drawImage(video, 0, 0);
+            const px = ctx.getImageData(0, 0, c.width, c.height).data;
+            const set = new Set();
+            for (let i = 0; i < px.length; i += 4) set.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]);
+            const colours = set.size;
+            const at_secs = video.currentTime;
+            video.remove();
+            const frame = new Uint8Array(await (await c.convertToBlob({ type: 'image/png' })).arrayBuffer());
+            let frame_png_b64 = '';
+            for (let i = 0; i < frame.length; i += 0x8000) frame_png_b64 += String.fromCharCode(...frame.subarray(i, i + 0x8000));
+            return { ...meta, frame_colours: colours, frame_at_secs: at_secs, frame_png_b64: btoa(frame_png_b64) };
+        } finally {
+            URL.revokeObjectURL(url);
+        }
+    }, [bytes.toString('base64'), kind]);
 }
 
 async function run(args) {
@@ -350,6 +418,57 @@ async function run(args) {
             result.links = { first, second, back, damaged_banner: bs.last_error, screenshots: [linkShot, badShot, miniShot] };
         }
 
+        // 9d. Exports. (a) The wasm build draws Figs. 2–5 of demo-2d run to 2 s exactly as the native build does
+        //     (--native-figures DIR, written by the digest example with the CLI's figure code): byte for byte. The
+        //     browser's SVGs are kept in OUT/figures-web-MODE. (b) The Export menu's "Picture (PNG, 2×)" gives a
+        //     download that decodes to twice the 3D view's pixel size. (c) "Record video" for 2 s gives a WebM that a
+        //     <video> element loads (loadedmetadata, videoWidth > 0) and whose frames show the scene.
+        if (args.nativeFigures) {
+            const webDir = join(outDir, `figures-web-${args.label}`);
+            mkdirSync(webDir, { recursive: true });
+            const r = await unwrapApi(page, 'figures of demo-2d to 2 s', 'figures', 'demo-2d', 2);
+            const figures = [];
+            for (const stem of ['fig2_top', 'fig3_front', 'fig4_errors', 'fig5_effort']) {
+                const nativePath = join(args.nativeFigures, `${stem}.svg`);
+                check(existsSync(nativePath), `--native-figures: ${nativePath} is missing`);
+                const want = readFileSync(nativePath, 'utf8');
+                const got = r.value[stem];
+                writeFileSync(join(webDir, `${stem}.svg`), got ?? '');
+                figures.push({ stem, bytes: Buffer.byteLength(got ?? ''), match: got === want });
+            }
+            const differ = figures.filter((f) => !f.match).map((f) => f.stem);
+            check(differ.length === 0, `the browser's figures differ from the native ones: ${differ.join(', ')} (see ${webDir})`);
+
+            const dlDir = join(outDir, `downloads-${args.label}`);
+            mkdirSync(dlDir, { recursive: true });
+            const before = await readStatus(page);
+            const png = await exportDownload(page, 'picture', dlDir);
+            check(png.bytes.length > 8 && png.bytes.subarray(1, 4).toString() === 'PNG', `${png.name} is not a PNG`);
+            const pic = await decodeInPage(page, png.bytes, 'image');
+            const [vw, vh] = before.view3d_px ?? [0, 0];
+            check(pic.width === 2 * vw && pic.height === 2 * vh,
+                `${png.name} is ${pic.width}×${pic.height}, the 3D view is ${vw}×${vh} px (2× expected)`);
+            check(pic.distinct_colours > 50, `${png.name} has only ${pic.distinct_colours} colours`);
+
+            await unwrapApi(page, 'video start', 'export', 'video-start');
+            await waitForStatus(page, (s) => s.recording === true, 'the video recording to start', 5000, errors);
+            await sleep(2000);
+            const webm = await exportDownload(page, 'video-stop', dlDir);
+            check(webm.bytes.length > 0, `${webm.name} is empty`);
+            const { frame_png_b64: framePng, ...vid } = await decodeInPage(page, webm.bytes, 'video');
+            if (framePng) writeFileSync(join(dlDir, 'webm-frame.png'), Buffer.from(framePng, 'base64'));
+            check(vid.width > 0 && vid.height > 0, `${webm.name} has no video size: ${JSON.stringify(vid)}`);
+            check(vid.frame_colours > 10,
+                `${webm.name}'s frame at ${vid.frame_at_secs} s has ${vid.frame_colours} colours: the recording shows no scene`);
+            const after = await readStatus(page);
+            check(!after.recording && !after.last_error, `after the video: recording = ${after.recording}, error ${after.last_error}`);
+            result.exports = {
+                figures, figures_match: true, figures_dir: webDir,
+                picture: { file: png.path, bytes: png.bytes.length, ...pic, view3d_px: before.view3d_px },
+                video: { file: webm.path, bytes: webm.bytes.length, ...vid },
+            };
+        }
+
         // 10. The app still runs after all that blocking work, and nothing went wrong along the way.
         status = await readStatus(page);
         const framesBefore = status.frames;
@@ -399,6 +518,12 @@ if (r.ok) {
     for (const d of r.digests ?? []) {
         console.log(`  digest ${d.spec.padEnd(16)} ${d.match ? 'match' : 'MISMATCH'}: ${d.wasm.steps} steps, ` +
             `state ${d.wasm.state_digest}, csv ${d.wasm.csv_fnv1a} (${d.wasm.csv_bytes} bytes), ${fmt(d.wasm_wall_ms, 0)} ms in the page`);
+    }
+    if (r.exports) {
+        const e = r.exports;
+        console.log(`  exports: Figs. 2-5 of demo-2d to 2 s = native files byte for byte (${e.figures.map((f) => f.bytes).join('/')} bytes); ` +
+            `PNG ${e.picture.width}x${e.picture.height} (view ${e.picture.view3d_px.join('x')}, ${e.picture.distinct_colours} colours); ` +
+            `WebM ${e.video.bytes} bytes, ${e.video.width}x${e.video.height}, frame at ${fmt(e.video.frame_at_secs, 2)} s: ${e.video.frame_colours} colours`);
     }
     if (r.bench) {
         const b = r.bench;

@@ -7,42 +7,61 @@
 // window.__containment_video is the WebM recorder the app's Export menu drives (src/app/web.rs).
 import init, * as wasm from './containment.js';
 
-// WebM of a region of the app's canvas: every animation frame copies that region into a 2D canvas, whose
-// captureStream() feeds a MediaRecorder. start(x, y, w, h) takes canvas pixels; stop() resolves to the Blob.
+// WebM of a region of the app's canvas. A WebGL/WebGPU canvas cannot be copied with drawImage outside the task
+// that drew it (its buffer is gone by then), so the canvas's own captureStream() plays into a hidden <video>, every
+// animation frame copies the region from that video into a 2D canvas, and the 2D canvas's captureStream() feeds a
+// MediaRecorder, started with the first copied frame. start(x, y, w, h) takes canvas pixels; stop() resolves to the
+// Blob.
 window.__containment_video = (() => {
     let active = null;
     return Object.freeze({
         start(x, y, w, h) {
             if (active) throw new Error('a recording is already running');
             if (typeof MediaRecorder !== 'function') throw new Error('this browser has no MediaRecorder');
+            const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm']
+                .find((t) => MediaRecorder.isTypeSupported(t));
+            if (!type) throw new Error('this browser cannot record WebM');
             const source = document.getElementById('the_canvas_id');
+            const live = source.captureStream(30);
+            const video = document.createElement('video');
+            video.muted = true;
+            video.srcObject = live;
+            video.play().catch(() => {});
             const crop = document.createElement('canvas');
             // Even sizes: VP8/VP9 encoders want them.
             crop.width = Math.max(2, 2 * Math.floor(w / 2));
             crop.height = Math.max(2, 2 * Math.floor(h / 2));
             const ctx2d = crop.getContext('2d');
+            const chunks = [];
+            const recorder = new MediaRecorder(crop.captureStream(30), { mimeType: type });
+            recorder.ondataavailable = (e) => { if (e.data.size > 0) chunks.push(e.data); };
             let frame = 0;
             const copy = () => {
-                ctx2d.drawImage(source, x, y, crop.width, crop.height, 0, 0, crop.width, crop.height);
+                if (video.readyState >= 2) {
+                    ctx2d.drawImage(video, x, y, crop.width, crop.height, 0, 0, crop.width, crop.height);
+                    if (recorder.state === 'inactive') recorder.start(250);
+                }
                 frame = requestAnimationFrame(copy);
             };
             copy();
-            const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm']
-                .find((t) => MediaRecorder.isTypeSupported(t));
-            if (!type) { cancelAnimationFrame(frame); throw new Error('this browser cannot record WebM'); }
-            const recorder = new MediaRecorder(crop.captureStream(30), { mimeType: type });
-            const chunks = [];
-            recorder.ondataavailable = (e) => { if (e.data.size > 0) chunks.push(e.data); };
-            recorder.start(250);
-            active = { recorder, chunks, stopCopy: () => cancelAnimationFrame(frame), type };
+            const stopSource = () => {
+                cancelAnimationFrame(frame);
+                live.getTracks().forEach((t) => t.stop());
+                video.srcObject = null;
+            };
+            active = { recorder, chunks, stopSource };
         },
         stop() {
             const a = active;
             active = null;
             if (!a) return Promise.reject(new Error('no recording is running'));
+            if (a.recorder.state === 'inactive') {
+                a.stopSource();
+                return Promise.reject(new Error('no frame of the canvas arrived before Stop'));
+            }
             return new Promise((resolve, reject) => {
-                a.recorder.onstop = () => { a.stopCopy(); resolve(new Blob(a.chunks, { type: 'video/webm' })); };
-                a.recorder.onerror = (e) => { a.stopCopy(); reject(e.error ?? new Error('MediaRecorder failed')); };
+                a.recorder.onstop = () => { a.stopSource(); resolve(new Blob(a.chunks, { type: 'video/webm' })); };
+                a.recorder.onerror = (e) => { a.stopSource(); reject(e.error ?? new Error('MediaRecorder failed')); };
                 a.recorder.stop();
             });
         },

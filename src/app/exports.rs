@@ -493,3 +493,41 @@ mod frames {
         }
     }
 }
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::frames::FrameSink;
+    use super::*;
+
+    #[test]
+    fn the_frame_sequence_writes_numbered_pngs_of_each_picture() {
+        // Three pictures pushed into a sink come out as frame_000000.png … frame_000002.png, each a
+        // PNG of the picture's size; finishing says how many were written.
+        let dir = std::env::temp_dir().join(format!("containment-frames-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let mut sink = FrameSink::start(dir.clone()).expect("writer");
+        for k in 0..3u8 {
+            let image = Image {
+                width: 4,
+                height: 2,
+                rgba: vec![k; 4 * 2 * 4],
+            };
+            sink.push(image);
+            // The queue holds a few frames; give the writer time so none is skipped.
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let msg = sink.finish().expect("written");
+        assert!(msg.starts_with("wrote 3 PNG frames"), "{msg}");
+        for k in 0..3 {
+            let bytes = std::fs::read(dir.join(format!("frame_{k:06}.png"))).expect("frame");
+            let info = png::Decoder::new(std::io::Cursor::new(bytes))
+                .read_info()
+                .expect("PNG")
+                .info()
+                .clone();
+            assert_eq!((info.width, info.height), (4, 2));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

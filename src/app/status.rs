@@ -40,6 +40,11 @@ pub struct AppStatus {
     pub variants: Vec<VariantStatus>,
     /// The Sweep tab's sweep, once one was started.
     pub sweep: Option<SweepStatus>,
+    /// The 3D view's size when last drawn [physical px] (a 2× picture is twice this); `None`
+    /// before the first frame or without a GPU.
+    pub view3d_px: Option<[u32; 2]>,
+    /// A video of the 3D view is being recorded (Export menu).
+    pub recording: bool,
 }
 
 /// The Sweep tab's sweep in [`AppStatus`].
@@ -121,6 +126,8 @@ impl ContainmentApp {
                 threads: s.threads(),
                 wall_secs: s.wall_secs,
             }),
+            view3d_px: self.gpu.then(|| self.settings.view3d.size_px()).flatten(),
+            recording: self.exports.recording(),
         }
     }
 }

@@ -205,6 +205,7 @@ impl WebShell {
             None => ("none".to_owned(), String::new()),
         };
         log::info!("containment: rendering with {backend} ({adapter})");
+        EGUI_CTX.with(|c| *c.borrow_mut() = Some(cc.egui_ctx.clone()));
         Self {
             app,
             backend,
@@ -221,7 +222,7 @@ impl WebShell {
 
     /// Keep the page address and the experiment in step: open a fragment the user navigated to
     /// (Back/Forward), and, twice a second, push the experiment's fragment once it changed.
-    fn sync_address(&mut self, now_ms: f64) {
+    fn sync_address(&mut self, ctx: &egui::Context, now_ms: f64) {
         let current = fragment();
         if current != self.known_fragment {
             self.known_fragment = current.clone();
@@ -236,6 +237,10 @@ impl WebShell {
                 log::info!("containment: {e}");
             }
             self.link_sync = super::share::LinkSync::default();
+            // This frame's UI ran before the link was opened and asked for no next frame; without
+            // one, a link's seek would wait for the next input event (the E2E test's second link
+            // sat at step 0 for 120 s when the hashchange woke a single frame).
+            ctx.request_repaint();
             return;
         }
         if now_ms - self.last_link_check_ms < 500.0 {
@@ -337,7 +342,7 @@ impl eframe::App for WebShell {
         {
             self.recent_frame_ms.pop_front();
         }
-        self.sync_address(now_ms);
+        self.sync_address(ui.ctx(), now_ms);
         self.publish(now_ms);
     }
 
@@ -632,6 +637,9 @@ thread_local! {
     /// Exports asked for by the page ([`containment_export`]), made at the start of the next frame.
     static EXPORT_REQUESTS: std::cell::RefCell<Vec<super::exports::Export>> =
         const { std::cell::RefCell::new(Vec::new()) };
+    /// The app's egui context, so a request from the page wakes a paused (idle) app.
+    static EGUI_CTX: std::cell::RefCell<Option<egui::Context>> =
+        const { std::cell::RefCell::new(None) };
 }
 
 /// Do what the Export menu entry `what` does on the next frame (`figures`, `fig2_top` …
@@ -646,6 +654,11 @@ pub fn containment_export(what: &str) -> Result<(), JsValue> {
         format!("containment_export: unknown export {what:?} (figures, fig2_top, fig3_front, fig4_errors, fig5_effort, csv-window, csv-all, scenario, picture, video-start, video-stop)")
     })?;
     EXPORT_REQUESTS.with(|q| q.borrow_mut().push(export));
+    EGUI_CTX.with(|c| {
+        if let Some(ctx) = c.borrow().as_ref() {
+            ctx.request_repaint();
+        }
+    });
     Ok(())
 }
 
