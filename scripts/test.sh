@@ -30,6 +30,8 @@ cargo test --test app_network
 cargo test --test app_link
 cargo test --test app_equations
 cargo test --test app_learn
+step "the Export menu (figures = CLI files, window CSV, 3D-view PNG on a headless wgpu device)"
+cargo test --test app_exports
 step "one hour of simulated time, memory bounded (counting allocator)"
 cargo test --test long_run
 step "native app under Xvfb"
