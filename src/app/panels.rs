@@ -184,6 +184,20 @@ impl ContainmentApp {
         self.last_link = Some(link);
     }
 
+    /// The Gains tab's sliders (also shown inside the Learn tab); an applied edit re-checks Theorem 1.
+    pub(super) fn gains_panel(&mut self, ui: &mut egui::Ui) {
+        let out = gains::gains_ui(
+            ui,
+            &mut self.run,
+            &mut self.gain_target,
+            &mut self.gain_error,
+            self.settings.dark,
+        );
+        if out.applied {
+            self.check_dirty = true;
+        }
+    }
+
     fn run_controls(&mut self, ui: &mut egui::Ui) {
         let play_text = if self.playing && self.scrub.is_none() {
             "‖ Pause"
@@ -419,18 +433,7 @@ impl ContainmentApp {
             .id_salt("side_scroll")
             .auto_shrink([false, false])
             .show(ui, |ui| match self.settings.side_tab {
-                SideTab::Gains => {
-                    let out = gains::gains_ui(
-                        ui,
-                        &mut self.run,
-                        &mut self.gain_target,
-                        &mut self.gain_error,
-                        dark,
-                    );
-                    if out.applied {
-                        self.check_dirty = true;
-                    }
-                }
+                SideTab::Gains => self.gains_panel(ui),
                 SideTab::Topology => {
                     self.topo.set_focus(self.learn.focus());
                     let check = self.check.as_ref();

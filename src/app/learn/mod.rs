@@ -202,16 +202,7 @@ impl ContainmentApp {
                 self.condition_summary(ui);
                 ui.add_space(4.0);
                 ui.label(RichText::new("The Gains tab (live):").strong());
-                let out = gains::gains_ui(
-                    ui,
-                    &mut self.run,
-                    &mut self.gain_target,
-                    &mut self.gain_error,
-                    dark,
-                );
-                if out.applied {
-                    self.check_dirty = true;
-                }
+                self.gains_panel(ui);
             }
             SideTab::Topology => {
                 ui.label(RichText::new("The Topology tab (live):").strong());

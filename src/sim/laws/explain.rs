@@ -54,6 +54,18 @@ pub struct Term {
 }
 
 impl Term {
+    /// τ_i, the commanded input, as the total of a law's last table.
+    pub fn tau_total(tau: &[f64]) -> Self {
+        Self::new(
+            Role::Total,
+            "τ_i",
+            "the commanded input",
+            Quantity::Effort,
+            tau,
+        )
+        .named("tau_i")
+    }
+
     /// A row of `role` with no weight and no id.
     pub fn new(
         role: Role,
@@ -227,9 +239,7 @@ impl Explanation {
     /// A law that does not write out its terms: τ_i alone.
     pub fn tau_only(tau: &[f64]) -> Self {
         let mut s = Section::new("τ_i");
-        s.terms.push(
-            Term::new(Role::Total, "τ_i", "the law's input", Quantity::Effort, tau).named("tau_i"),
-        );
+        s.terms.push(Term::tau_total(tau));
         Self {
             title: "The follower's law".into(),
             caveat: Some("runs a law that does not write out its terms: only τ_i is shown.".into()),

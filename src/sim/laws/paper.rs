@@ -314,14 +314,7 @@ impl ControlLaw for PaperLaw {
                 Quantity::Effort,
                 head::<M>(z),
             ),
-            Term::new(
-                Role::Total,
-                "τ_i",
-                "the commanded input",
-                Quantity::Effort,
-                tau,
-            )
-            .named("tau_i"),
+            Term::tau_total(&tau),
         ];
         let mut eq9 = Section::new("(9)  ν̇_i = Σ_j a_ij (p_j − p_i) − b_i p_i");
         eq9.number = Some("(9)");

@@ -131,14 +131,7 @@ impl ControlLaw for PdLaw {
                 Quantity::Effort,
                 neg(d),
             ),
-            Term::new(
-                Role::Total,
-                "τ_i",
-                "the commanded input",
-                Quantity::Effort,
-                tau,
-            )
-            .named("tau_i"),
+            Term::tau_total(&tau),
         ];
         Explanation {
             title: "PD baseline".into(),

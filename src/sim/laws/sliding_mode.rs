@@ -150,14 +150,7 @@ impl ControlLaw for SlidingModeLaw {
                 Quantity::Effort,
                 neg(switching),
             ),
-            Term::new(
-                Role::Total,
-                "τ_i",
-                "the commanded input",
-                Quantity::Effort,
-                tau,
-            )
-            .named("tau_i"),
+            Term::tau_total(&tau),
         ];
         Explanation {
             title: "Sliding-mode baseline".into(),
