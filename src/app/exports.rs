@@ -66,6 +66,8 @@ enum Purpose {
 /// The export state kept between frames: a picture under way, a recording.
 #[derive(Default)]
 pub struct Exports {
+    /// Why pictures of the 3D view are refused on this renderer, if they are.
+    picture_blocked: Option<String>,
     /// Why the picture being rendered was asked for.
     picture: Option<Purpose>,
     /// The PNG export was asked for while a frame of the sequence was being rendered.
@@ -176,7 +178,17 @@ impl ContainmentApp {
         &self.exports
     }
 
+    /// Refuse pictures of the 3D view with `reason` (the web shell does so under WebGPU, where the
+    /// read-back does not complete yet), or allow them again.
+    pub fn block_pictures(&mut self, reason: Option<String>) {
+        self.exports.picture_blocked = reason;
+    }
+
     fn ask_picture(&mut self, purpose: Purpose) {
+        if let Some(reason) = self.exports.picture_blocked.clone() {
+            self.error = Some(reason);
+            return;
+        }
         if !self.gpu {
             self.error = Some(
                 "No picture of the 3D view: this window has no GPU renderer (the flat view stands in for it)"
@@ -368,11 +380,16 @@ impl ContainmentApp {
         }
         ui.separator();
         ui.label(egui::RichText::new("3D view").strong());
+        let blocked = self.exports.picture_blocked.clone();
         if ui
-            .add_enabled(self.gpu, egui::Button::new("Picture (PNG, 2× resolution)…"))
+            .add_enabled(
+                self.gpu && blocked.is_none(),
+                egui::Button::new("Picture (PNG, 2× resolution)…"),
+            )
             .on_hover_text(
                 "The 3D view rendered offscreen at twice its pixel size; the text drawn over it (axis letters, buttons) is not included",
             )
+            .on_disabled_hover_text(blocked.unwrap_or_else(|| "No GPU renderer in this window".into()))
             .clicked()
         {
             chosen = Some(Export::Picture);

@@ -224,6 +224,14 @@ impl WebShell {
             None => ("none".to_owned(), String::new()),
         };
         log::info!("containment: rendering with {backend} ({adapter})");
+        let mut app = app;
+        if backend == "webgpu" {
+            // Known issue: under WebGPU the offscreen picture's buffer mapping never reports back
+            // (seen in headless Chromium), so the menu says so instead of waiting forever.
+            app.block_pictures(Some(
+                "The 3D-view picture is not available under WebGPU yet (its GPU read-back does not complete); the WebGL2 page (?backend flags) and the native app make it".into(),
+            ));
+        }
         wake_on_navigation(&cc.egui_ctx);
         EGUI_CTX.with(|c| *c.borrow_mut() = Some(cc.egui_ctx.clone()));
         Self {
