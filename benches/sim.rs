@@ -26,6 +26,14 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .and_then(|s| s.parse().ok())
         .unwrap_or(10_000);
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+    };
+    // `--min-n N` and `--model auv|point` narrow the scaling table (for profiling one row).
+    let min_n: usize = arg("--min-n").and_then(|s| s.parse().ok()).unwrap_or(0);
+    let only_model = arg("--model").map(String::as_str);
 
     println!("## Paper preset, t_end = 60 s, dt = 1 ms (60,000 RK4 steps, 5 AUVs)\n");
     println!("| what | wall [s] (best of 3) | real-time factor | vs 0.15 s target |");
@@ -86,6 +94,27 @@ fn main() {
         full / 0.15
     );
 
+    // The whole process, as a user runs it: 60 s simulated, trajectory.csv, summary.json and the
+    // four SVG figures written (this build's `containment` binary).
+    let dir = std::env::temp_dir().join(format!("containment-bench-{}", std::process::id()));
+    let process = best_of(if quick { 1 } else { 5 }, || {
+        time(|| {
+            let status = std::process::Command::new(env!("CARGO_BIN_EXE_containment"))
+                .args(["run", "paper", "--out"])
+                .arg(&dir)
+                .stderr(std::process::Stdio::null())
+                .status()
+                .expect("the containment binary runs");
+            assert!(status.success(), "containment run paper failed");
+        })
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+    println!(
+        "| `containment run paper --out DIR` (whole process, files written) | {process:.3} | {:.0}× | {:.2}× of the 0.12 s end-to-end target |",
+        60.0 / process,
+        process / 0.12
+    );
+
     let threads = rayon::current_num_threads();
     println!(
         "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms, 1 thread vs {threads}\n"
@@ -95,8 +124,16 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut sizes = vec![10usize, 100, 1_000, 5_000, 10_000, 100_000];
-    sizes.retain(|&n| n <= max_n);
+    sizes.retain(|&n| n <= max_n && n >= min_n);
     for model in [SwarmModel::DoubleIntegrator, SwarmModel::Auv] {
+        let name = match model {
+            SwarmModel::DoubleIntegrator => "point",
+            SwarmModel::TwoLinkArm => "arm",
+            SwarmModel::Auv => "auv",
+        };
+        if only_model.is_some_and(|m| m != name) {
+            continue;
+        }
         for &n in &sizes {
             let s = presets::swarm(n, model, 7);
             let budget = if quick { 2e5 } else { 2e6 };

@@ -126,9 +126,11 @@ for mode in "${MODES[@]}"; do
         for (const d of r.digests ?? []) console.log(`       digest ${d.spec}: ${d.match ? "match" : "MISMATCH"}`);
         if (r.live_digest) console.log(`       live app at step ${r.live_digest.step_index}: app ${r.live_digest.app}, ` +
             `wasm ${r.live_digest.wasm_run}, native ${r.live_digest.native_run ?? "-"}`);
-        if (r.exports) console.log(`       exports: figures ${r.exports.figures_match ? "= native" : "DIFFER"}, ` +
-            `PNG ${r.exports.picture.width}x${r.exports.picture.height}, WebM ${r.exports.video.bytes} bytes ` +
-            `${r.exports.video.width}x${r.exports.video.height}`);
+        const e = r.exports;
+        // Under WebGPU the picture is refused (a string saying so) and no video is made.
+        if (e) console.log(`       exports: figures ${e.figures_match ? "= native" : "DIFFER"}, ` +
+            (typeof e.picture === "string" ? `picture ${e.picture}` :
+                `PNG ${e.picture.width}x${e.picture.height}, WebM ${e.video.bytes} bytes ${e.video.width}x${e.video.height}`));
         if (r.bench) console.log(`       bench ${r.bench.followers} ${r.bench.model}, dt ${r.bench.dt_secs} s: ` +
             `${(r.bench.follower_steps_per_sec / 1e6).toFixed(3)} M follower-steps/s, rtf ${r.bench.real_time_factor.toFixed(3)}`);
     ' "$OUT/$mode.json" "${RESULT[$mode]}" || echo "  ${RESULT[$mode]} $mode (no result file)"

@@ -3,7 +3,7 @@
 
 use crate::digest;
 use crate::sim::Run;
-use crate::sim::metrics::coordinate_names;
+use crate::sim::metrics::{Sample, coordinate_names};
 use serde::Serialize;
 
 /// CSV header: t, leaders' q, then per follower q, q̇, e1, hull distances and effort norms, then ‖E1‖.
@@ -73,14 +73,43 @@ fn write_csv_where<W: std::io::Write>(
     out: W,
     keep: impl Fn(f64) -> bool,
 ) -> Result<(), csv::Error> {
-    let sim = run.sim();
-    let (m, nf) = (sim.dim(), sim.num_followers());
-    let mut w = csv::Writer::from_writer(out);
-    w.write_record(csv_header(run))?;
-    let actuators = has_actuators(run);
-    // One text buffer per column, reused row after row: no allocation per cell.
-    let mut row = Cells::default();
+    let mut w = CsvRows::new(run, out)?;
     for s in run.recorder().samples().iter().filter(|s| keep(s.t_secs)) {
+        w.row(s)?;
+    }
+    w.finish().map(|_| ())
+}
+
+/// `trajectory.csv` written a row at a time: the header from the run, then one row per
+/// [`CsvRows::row`]. The CLI feeds it each sample as the run records it, on a thread of its own,
+/// so the file is written while the run goes on (see `cli::run`).
+pub struct CsvRows<W: std::io::Write> {
+    w: csv::Writer<W>,
+    row: Cells,
+    num_followers: usize,
+    dim: usize,
+    actuators: bool,
+    rows: usize,
+}
+
+impl<W: std::io::Write> CsvRows<W> {
+    /// Write the header of `run`'s CSV to `out`.
+    pub fn new(run: &Run, out: W) -> Result<Self, csv::Error> {
+        let mut w = csv::Writer::from_writer(out);
+        w.write_record(csv_header(run))?;
+        Ok(Self {
+            w,
+            row: Cells::default(),
+            num_followers: run.sim().num_followers(),
+            dim: run.sim().dim(),
+            actuators: has_actuators(run),
+            rows: 0,
+        })
+    }
+
+    /// Write sample `s` as the next row.
+    pub fn row(&mut self, s: &Sample) -> Result<(), csv::Error> {
+        let (m, nf, row) = (self.dim, self.num_followers, &mut self.row);
         row.clear();
         row.push(s.t_secs);
         s.leader_q.iter().for_each(|&v| row.push(v));
@@ -102,7 +131,7 @@ fn write_csv_where<W: std::io::Write>(
             }
         }
         row.push(s.e1_norm);
-        if actuators {
+        if self.actuators {
             for i in 0..nf {
                 let a = s.actuation.get(i).copied().unwrap_or_default();
                 row.push(a.applied_force_norm);
@@ -110,47 +139,58 @@ fn write_csv_where<W: std::io::Write>(
                 row.push_text(if a.saturated { "1" } else { "0" });
             }
         }
-        w.write_record(row.filled())?;
+        self.rows += 1;
+        self.w.write_record(row.filled())
     }
-    w.flush()?;
-    Ok(())
+
+    /// Rows written so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Whether the rows written are exactly `run`'s history (each recorded sample fed once, in
+    /// order, and none thinned out since: a run whose history outgrew its budget keeps every
+    /// second sample, and its CSV must then be written again from the history).
+    pub fn is_history_of(&self, run: &Run) -> bool {
+        self.rows == run.recorder().samples().len() && run.recorder().stride() == 1
+    }
+
+    /// Flush and give back the writer.
+    pub fn finish(self) -> Result<W, csv::Error> {
+        self.w.into_inner().map_err(|e| e.into_error().into())
+    }
 }
 
-/// A CSV row's cells as reusable text buffers: each is cleared and refilled with `Display`'s
-/// shortest round-trip text of the value (`f64::to_string`'s bytes, without its allocation).
+/// A CSV row's cells as one reused byte buffer and the end of each cell in it: each value is
+/// `Display`'s shortest round-trip text ([`crate::decimal::push_f64`]: `f64::to_string`'s bytes,
+/// without `core::fmt` or an allocation).
 #[derive(Default)]
 struct Cells {
-    cells: Vec<String>,
-    used: usize,
+    bytes: Vec<u8>,
+    ends: Vec<usize>,
 }
 
 impl Cells {
     fn clear(&mut self) {
-        self.used = 0;
-    }
-
-    fn next(&mut self) -> &mut String {
-        if self.used == self.cells.len() {
-            self.cells.push(String::with_capacity(24));
-        }
-        let c = &mut self.cells[self.used];
-        c.clear();
-        self.used += 1;
-        c
+        self.bytes.clear();
+        self.ends.clear();
     }
 
     fn push(&mut self, v: f64) {
-        use std::fmt::Write as _;
-        // Writing into a String cannot fail.
-        let _ = write!(self.next(), "{v}");
+        crate::decimal::push_f64(&mut self.bytes, v);
+        self.ends.push(self.bytes.len());
     }
 
     fn push_text(&mut self, t: &str) {
-        self.next().push_str(t);
+        self.bytes.extend_from_slice(t.as_bytes());
+        self.ends.push(self.bytes.len());
     }
 
-    fn filled(&self) -> &[String] {
-        &self.cells[..self.used]
+    fn filled(&self) -> impl Iterator<Item = &[u8]> {
+        let starts = std::iter::once(0).chain(self.ends.iter().copied());
+        starts
+            .zip(self.ends.iter().copied())
+            .map(|(a, b)| &self.bytes[a..b])
     }
 }
 

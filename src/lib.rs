@@ -10,6 +10,7 @@
 #[cfg(feature = "app")]
 pub mod app;
 pub mod compare;
+pub mod decimal;
 pub mod digest;
 pub mod export;
 pub mod figures;

@@ -67,6 +67,23 @@ fn run_writes_all_outputs() {
     }
     assert_eq!(summary["steps"], 1500);
     assert_eq!(summary["seed"], 9);
+    // The file (written on a thread of its own while the run went on) is the CSV of the run's
+    // history, and summary.json carries the FNV-1a 64 of exactly its bytes.
+    let mut s = containment::sim::presets::paper();
+    s.integration.t_end_secs = 1.5;
+    s.seed = 9;
+    let mut run = containment::sim::Run::new(&s, 64 << 20).unwrap();
+    run.run_to(1.5, |_| {}).unwrap();
+    let mut history = Vec::new();
+    containment::export::write_csv(&run, &mut history).unwrap();
+    assert!(
+        csv.as_bytes() == history,
+        "trajectory.csv differs from the history's CSV"
+    );
+    let fnv = csv.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    assert_eq!(summary["trajectory_csv_fnv1a"], format!("{fnv:016x}"));
     let f = &summary["followers"][0];
     for key in [
         "name",

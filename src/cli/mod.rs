@@ -7,6 +7,7 @@ pub mod figures;
 pub mod sweep;
 
 use crate::export;
+use crate::sim::metrics::Sample;
 use crate::sim::{Run, Scenario, check, presets};
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
@@ -564,30 +565,77 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
         b
     });
     let t_end = s.integration.t_end_secs;
+    let csv_path = out.join("trajectory.csv");
+    let failed = |e: anyhow::Error| CliError { code: 1, error: e };
+    let rows = std::fs::File::create(&csv_path)
+        .map_err(anyhow::Error::from)
+        .and_then(|f| {
+            let out = crate::digest::Hashing::new(std::io::BufWriter::new(f));
+            Ok(export::CsvRows::new(&run, out)?)
+        })
+        .with_context(|| format!("creating {}", csv_path.display()))
+        .map_err(failed)?;
     let start = std::time::Instant::now();
-    let result = run.run_to(t_end, |t| {
-        if let Some(b) = &bar {
-            b.set_position((1000.0 * t / t_end) as u64);
-            b.set_message(format!("t = {t:.1} s"));
-        }
+    // trajectory.csv is written on a second thread from the samples as they are recorded, and
+    // the figures are drawn while it finishes: the file's bytes are those of `write_csv` after
+    // the run (which rewrites it if the history had to be thinned to fit its budget).
+    let (result, wall, figures, rows) = std::thread::scope(|scope| {
+        // Samples go over in batches: a wake-up of the writer per sample cost more than its row.
+        const BATCH: usize = 128;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(64);
+        let writer = scope.spawn(move || {
+            let mut rows = rows;
+            for s in rx.iter().flatten() {
+                rows.row(&s)?;
+            }
+            Ok::<_, csv::Error>(rows)
+        });
+        let mut batch = run.recorder().samples().to_vec();
+        let result = run.run_to_tapped(
+            t_end,
+            |t| {
+                if let Some(b) = &bar {
+                    b.set_position((1000.0 * t / t_end) as u64);
+                    b.set_message(format!("t = {t:.1} s"));
+                }
+            },
+            |s| {
+                batch.push(s.clone());
+                if batch.len() == BATCH {
+                    // A failed writer has dropped its end; its error is reported below.
+                    let _ = tx.send(std::mem::replace(&mut batch, Vec::with_capacity(BATCH)));
+                }
+            },
+        );
+        let _ = tx.send(batch);
+        drop(tx);
+        let wall = start.elapsed().as_secs_f64();
+        let figures = figures::write_run(&run, out, opts);
+        let rows = writer.join();
+        (result, wall, figures, rows)
     });
-    let wall = start.elapsed().as_secs_f64();
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     let error = result.as_ref().err().map(ToString::to_string);
     let write = || -> anyhow::Result<()> {
-        let csv_path = out.join("trajectory.csv");
-        let f = std::fs::File::create(&csv_path)
-            .with_context(|| format!("creating {}", csv_path.display()))?;
-        let csv_hash = export::write_csv_hashed(&run, std::io::BufWriter::new(f))
-            .with_context(|| format!("writing {}", csv_path.display()))?;
+        let written = |e| anyhow::Error::from(e).context(format!("writing {}", csv_path.display()));
+        let rows = rows
+            .map_err(|_| anyhow::anyhow!("the trajectory.csv writer stopped unexpectedly"))?
+            .map_err(written)?;
+        let csv_hash = if rows.is_history_of(&run) {
+            rows.finish().map_err(written)?.hash.hash()
+        } else {
+            drop(rows);
+            let f = std::fs::File::create(&csv_path)
+                .with_context(|| format!("creating {}", csv_path.display()))?;
+            export::write_csv_hashed(&run, std::io::BufWriter::new(f)).map_err(written)?
+        };
         let summary = export::summary_with_csv(&run, wall, error.clone(), Some(csv_hash));
         let json_path = out.join("summary.json");
         std::fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
             .with_context(|| format!("writing {}", json_path.display()))?;
-        figures::write_run(&run, out, opts)?;
-        Ok(())
+        figures
     };
     write().map_err(|e| CliError { code: 1, error: e })?;
     eprint!("{}", actuation_text(&run));

@@ -184,15 +184,30 @@ impl Run {
     }
 
     /// Step until `t_end_secs` (the scenario's horizon if `None`), calling `progress(t)` now and then.
-    pub fn run_to(
+    pub fn run_to(&mut self, t_end_secs: f64, progress: impl FnMut(f64)) -> Result<(), SimError> {
+        self.run_to_tapped(t_end_secs, progress, |_| {})
+    }
+
+    /// [`Run::run_to`], handing `tap` each sample as it is recorded (the CLI writes
+    /// trajectory.csv from them while the run goes on).
+    pub fn run_to_tapped(
         &mut self,
         t_end_secs: f64,
         mut progress: impl FnMut(f64),
+        mut tap: impl FnMut(&Sample),
     ) -> Result<(), SimError> {
         let target = (t_end_secs / self.sim.dt_secs()).round() as u64;
         let report_every = (target / 200).max(1);
         while self.sim.step_index() < target {
             self.step()?;
+            if self
+                .sim
+                .step_index()
+                .is_multiple_of(self.record_every_steps)
+                && let Some(s) = &self.latest
+            {
+                tap(s);
+            }
             if self.sim.step_index().is_multiple_of(report_every) {
                 progress(self.sim.time_secs());
             }
