@@ -8,6 +8,7 @@ pub mod sweep;
 
 use crate::export;
 use crate::sim::metrics::Sample;
+use crate::sim::recorder::Recorder;
 use crate::sim::{Run, Scenario, check, presets};
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
@@ -580,9 +581,12 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
     // the figures are drawn while it finishes: the file's bytes are those of `write_csv` after
     // the run (which rewrites it if the history had to be thinned to fit its budget).
     let (result, wall, figures, rows) = std::thread::scope(|scope| {
-        // Samples go over in batches: a wake-up of the writer per sample cost more than its row.
-        const BATCH: usize = 128;
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(64);
+        // Samples go over in batches of about 1 MiB, at most 8 in flight: a wake-up of the writer
+        // per sample cost more than its row, and a large network's samples are megabytes each.
+        let sim = run.sim();
+        let bytes = Recorder::sample_bytes(sim.num_followers(), sim.num_leaders(), sim.dim());
+        let batch_len = ((1 << 20) / bytes.max(1)).clamp(1, 128);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(8);
         let writer = scope.spawn(move || {
             let mut rows = rows;
             for s in rx.iter().flatten() {
@@ -601,9 +605,9 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
             },
             |s| {
                 batch.push(s.clone());
-                if batch.len() == BATCH {
+                if batch.len() >= batch_len {
                     // A failed writer has dropped its end; its error is reported below.
-                    let _ = tx.send(std::mem::replace(&mut batch, Vec::with_capacity(BATCH)));
+                    let _ = tx.send(std::mem::replace(&mut batch, Vec::with_capacity(batch_len)));
                 }
             },
         );
