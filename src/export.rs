@@ -9,13 +9,39 @@ use serde::Serialize;
 /// CSV header: t, leaders' q, then per follower q, q̇, e1, hull distances and effort norms, then ‖E1‖.
 pub fn csv_header(run: &Run) -> Vec<String> {
     let sim = run.sim();
-    let coords = coordinate_names(sim);
+    let leaders: Vec<String> = sim
+        .scenario()
+        .leaders
+        .iter()
+        .map(|l| l.name.clone())
+        .collect();
+    let followers: Vec<String> = sim
+        .scenario()
+        .followers
+        .iter()
+        .map(|f| f.name.clone())
+        .collect();
+    csv_header_for(
+        &coordinate_names(sim),
+        &leaders,
+        &followers,
+        has_actuators(run),
+    )
+}
+
+/// [`csv_header`] from the coordinate, leader and follower names (what `containment figures`
+/// matches a trajectory.csv's header against), with or without the actuator columns.
+pub fn csv_header_for(
+    coords: &[&str],
+    leaders: &[String],
+    followers: &[String],
+    actuators: bool,
+) -> Vec<String> {
     let mut h = vec!["t_secs".to_owned()];
-    for l in &sim.scenario().leaders {
-        h.extend(coords.iter().map(|c| format!("{}_{c}", l.name)));
+    for l in leaders {
+        h.extend(coords.iter().map(|c| format!("{l}_{c}")));
     }
-    for f in &sim.scenario().followers {
-        let n = &f.name;
+    for n in followers {
         h.extend(coords.iter().map(|c| format!("{n}_{c}")));
         h.extend(coords.iter().map(|c| format!("{n}_{c}_dot")));
         h.extend(coords.iter().map(|c| format!("{n}_e1_{c}")));
@@ -28,9 +54,8 @@ pub fn csv_header(run: &Run) -> Vec<String> {
     h.push("e1_norm".to_owned());
     // Followers with actuators add the effort the plant received after the e1_norm column (so a run
     // without actuators keeps its columns); `*_force_norm` above is what the law commanded.
-    if has_actuators(run) {
-        for f in &sim.scenario().followers {
-            let n = &f.name;
+    if actuators {
+        for n in followers {
             h.push(format!("{n}_applied_force_norm"));
             h.push(format!("{n}_applied_moment_norm"));
             h.push(format!("{n}_saturated"));

@@ -97,26 +97,6 @@ fn padded(v: &[f64], m: usize) -> impl Iterator<Item = f64> + '_ {
     (0..m).map(move |c| v.get(c).copied().unwrap_or(f64::NAN))
 }
 
-/// The header `containment run` writes for these names (see `export::csv_header`).
-fn expected_header(coords: &[&str], leaders: &[String], followers: &[String]) -> Vec<String> {
-    let mut h = vec!["t_secs".to_owned()];
-    for l in leaders {
-        h.extend(coords.iter().map(|c| format!("{l}_{c}")));
-    }
-    for n in followers {
-        h.extend(coords.iter().map(|c| format!("{n}_{c}")));
-        h.extend(coords.iter().map(|c| format!("{n}_{c}_dot")));
-        h.extend(coords.iter().map(|c| format!("{n}_e1_{c}")));
-        h.extend(coords.iter().map(|c| format!("{n}_equilibrium_{c}")));
-        h.push(format!("{n}_hull_distance_position"));
-        h.push(format!("{n}_hull_distance_configuration"));
-        h.push(format!("{n}_force_norm"));
-        h.push(format!("{n}_moment_norm"));
-    }
-    h.push("e1_norm".to_owned());
-    h
-}
-
 /// The coordinate names and leader names that make `header` exactly what `containment run`
 /// writes for `followers`: the dimension is the one whose column count and names fit.
 fn infer_layout(
@@ -144,7 +124,7 @@ fn infer_layout(
                 })
                 .collect();
             let Some(leaders) = leaders else { continue };
-            if expected_header(coords, &leaders, followers) == header {
+            if crate::export::csv_header_for(coords, &leaders, followers, false) == header {
                 return Ok((coords.iter().map(|c| (*c).to_owned()).collect(), leaders));
             }
         }
