@@ -34,6 +34,11 @@ fn main() {
     // `--min-n N` and `--model auv|point` narrow the scaling table (for profiling one row).
     let min_n: usize = arg("--min-n").and_then(|s| s.parse().ok()).unwrap_or(0);
     let only_model = arg("--model").map(String::as_str);
+    // `--repeat K`: each scaling row is the best of K fresh runs (this VM's timings wander).
+    let repeat: usize = arg("--repeat")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1)
+        .max(1);
 
     println!("## Paper preset, t_end = 60 s, dt = 1 ms (60,000 RK4 steps, 5 AUVs)\n");
     println!("| what | wall [s] (best of 3) | real-time factor | vs 0.15 s target |");
@@ -117,7 +122,7 @@ fn main() {
 
     let threads = rayon::current_num_threads();
     println!(
-        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms, 1 thread vs {threads}\n"
+        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms, 1 thread vs {threads}, best of {repeat}\n"
     );
     println!(
         "| model | followers | edges | steps | threads | wall [s] | ns per follower-step | follower-steps/s | real-time factor | speed-up vs 1 thread |"
@@ -145,13 +150,17 @@ fn main() {
                     .build()
                     .expect("thread pool");
                 let mut sim = Simulation::new(&s).expect("swarm preset is valid");
-                let wall = pool.install(|| {
-                    time(|| {
-                        for _ in 0..steps {
-                            sim.step().expect("swarm does not diverge");
-                        }
-                    })
-                });
+                let mut wall = f64::INFINITY;
+                for _ in 0..repeat {
+                    sim = Simulation::new(&s).expect("swarm preset is valid");
+                    wall = wall.min(pool.install(|| {
+                        time(|| {
+                            for _ in 0..steps {
+                                sim.step().expect("swarm does not diverge");
+                            }
+                        })
+                    }));
+                }
                 let per = wall * 1e9 / (steps as f64 * n as f64);
                 let rtf = steps as f64 * s.integration.dt_secs / wall;
                 let base = *one_thread.get_or_insert(wall);

@@ -152,13 +152,13 @@ fn moving_a_gain_slider_changes_the_running_gains_without_a_reset() {
         .map(paper)
         .collect::<Vec<_>>();
     assert!(
-        (after[1].ks_plus_identity[0] - 21.0).abs() < 1e-9,
+        (after[1].ks_plus_identity()[0] - 21.0).abs() < 1e-9,
         "F2's k_s x + 1 = {}",
-        after[1].ks_plus_identity[0]
+        after[1].ks_plus_identity()[0]
     );
     assert_eq!(
-        after[1].ks_plus_identity[1..],
-        before[1].ks_plus_identity[1..]
+        after[1].ks_plus_identity()[1..],
+        before[1].ks_plus_identity()[1..]
     );
     assert_eq!(after[0], before[0]);
     assert_eq!(after[2..], before[2..]);

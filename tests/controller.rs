@@ -120,11 +120,11 @@ fn controller_matches_stacked_form() {
     for i in 0..n {
         for r in 0..m {
             for c in 0..m {
-                k[(i * m + r, i * m + c)] = g[i].ks_plus_identity[r * m + c];
+                k[(i * m + r, i * m + c)] = g[i].ks_plus_identity()[r * m + c];
             }
             a1[(i * m + r, i * m + r)] = g[i].alpha1;
             a2[(i * m + r, i * m + r)] = g[i].alpha2;
-            beta[(i * m + r, i * m + r)] = g[i].chi[r];
+            beta[(i * m + r, i * m + r)] = g[i].chi()[r];
         }
     }
     let e2 = &e1d + &a1 * &e1;

@@ -41,21 +41,29 @@ impl Rk4 {
         self.x_stage.resize(n, 0.0);
         let [k1, k2, k3, k4] = &mut self.k;
         let xs = &mut self.x_stage;
+        // Zipped loops: no bounds checks, so the combinations vectorise; each element's
+        // arithmetic is the same expression in the same order as written out per index.
+        let stage = |xs: &mut [f64], h: f64, k: &[f64]| {
+            for ((xs, &x), &k) in xs.iter_mut().zip(x).zip(k) {
+                *xs = x + h * k;
+            }
+        };
         sys.rhs(t, x, k1)?;
-        for j in 0..n {
-            xs[j] = x[j] + 0.5 * dt * k1[j];
-        }
+        stage(xs, 0.5 * dt, k1);
         sys.rhs(t + 0.5 * dt, xs, k2)?;
-        for j in 0..n {
-            xs[j] = x[j] + 0.5 * dt * k2[j];
-        }
+        stage(xs, 0.5 * dt, k2);
         sys.rhs(t + 0.5 * dt, xs, k3)?;
-        for j in 0..n {
-            xs[j] = x[j] + dt * k3[j];
-        }
+        stage(xs, dt, k3);
         sys.rhs(t + dt, xs, k4)?;
-        for j in 0..n {
-            x_next[j] = x[j] + dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        let h = dt / 6.0;
+        for ((((xn, &x), &a), &b), (&c, &d)) in x_next
+            .iter_mut()
+            .zip(x)
+            .zip(k1.iter())
+            .zip(k2.iter())
+            .zip(k3.iter().zip(k4.iter()))
+        {
+            *xn = x + h * (a + 2.0 * b + 2.0 * c + d);
         }
         Ok(())
     }

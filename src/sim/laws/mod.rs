@@ -400,6 +400,11 @@ impl GainOverride {
 
 /// Shared gain checks, so every law reports bad gains with the same words.
 pub mod gains {
+    // Index loops over the m coordinates mirror the equations.
+    #![allow(clippy::needless_range_loop)]
+
+    /// The largest m a gain holds: the controller is compiled for m = 1…6 (its `by_dim!` arms).
+    const MAX_DIM: usize = 6;
     use super::super::scenario::MatrixSpec;
     use super::super::validate::{MAX_MAGNITUDE, MIN_POSITIVE, Report};
 
@@ -525,23 +530,104 @@ pub mod gains {
         }
     }
 
-    /// out = K e for a row-major M×M matrix `k`; `diagonal` skips the off-diagonal products.
-    #[inline(always)]
-    pub fn apply<const M: usize>(k: &[f64], diagonal: bool, e: &[f64; M]) -> [f64; M] {
-        let Some(k) = k.get(..M * M) else {
-            return [0.0; M];
-        };
-        let mut out = [0.0; M];
-        if diagonal {
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = k[j * M + j] * e[j];
+    /// A constant m×m gain as the hot loop reads it: the diagonal inline, so that a follower's
+    /// law is one contiguous record (a heap block per matrix cost a cache miss per follower per
+    /// stage in large networks), and the row-major matrix boxed only for the full product.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Matrix {
+        dim: usize,
+        diagonal: [f64; MAX_DIM],
+        /// The row-major matrix when the product must be the full one (`None`: diagonal).
+        full: Option<Box<[f64]>>,
+    }
+
+    impl Matrix {
+        /// From a row-major m×m `k` (m ≤ 6); `diagonal`: the product skips the off-diagonal
+        /// entries (callers pass [`is_diagonal`], or a joint decision for several gains).
+        pub fn new(k: &[f64], m: usize, diagonal: bool) -> Self {
+            let m = m.min(MAX_DIM);
+            let mut d = [0.0; MAX_DIM];
+            for (c, d) in d.iter_mut().enumerate().take(m) {
+                *d = k.get(c * m + c).copied().unwrap_or(0.0);
             }
-        } else {
-            for (r, o) in out.iter_mut().enumerate() {
-                *o = (0..M).map(|c| k[r * M + c] * e[c]).sum();
+            let mut full = k.to_vec();
+            full.resize(m * m, 0.0);
+            Self {
+                dim: m,
+                diagonal: d,
+                full: (!diagonal).then(|| full.into_boxed_slice()),
             }
         }
-        out
+
+        /// m.
+        pub fn dim(&self) -> usize {
+            self.dim
+        }
+
+        /// The matrix, row-major m×m.
+        pub fn row_major(&self) -> Vec<f64> {
+            let m = self.dim;
+            match &self.full {
+                Some(k) => k.to_vec(),
+                None => (0..m * m)
+                    .map(|i| {
+                        if i % (m + 1) == 0 {
+                            self.diagonal[i / (m + 1)]
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect(),
+            }
+        }
+
+        /// out = K e (zeros if M is not this gain's dimension).
+        #[inline(always)]
+        pub fn apply<const M: usize>(&self, e: &[f64; M]) -> [f64; M] {
+            let mut out = [0.0; M];
+            if M != self.dim {
+                return out;
+            }
+            match &self.full {
+                None => {
+                    let d = super::head::<M>(&self.diagonal);
+                    for j in 0..M {
+                        out[j] = d[j] * e[j];
+                    }
+                }
+                Some(k) => {
+                    let Some(k) = k.get(..M * M) else {
+                        return out;
+                    };
+                    for (r, o) in out.iter_mut().enumerate() {
+                        *o = (0..M).map(|c| k[r * M + c] * e[c]).sum();
+                    }
+                }
+            }
+            out
+        }
+    }
+
+    /// A constant positive diagonal gain (χ, β), inline for the same reason as [`Matrix`].
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Diagonal {
+        dim: usize,
+        d: [f64; MAX_DIM],
+    }
+
+    impl Diagonal {
+        /// From the m diagonal entries (m ≤ 6).
+        pub fn new(d: &[f64]) -> Self {
+            let mut out = [0.0; MAX_DIM];
+            let m = d.len().min(MAX_DIM);
+            out[..m].copy_from_slice(&d[..m]);
+            Self { dim: m, d: out }
+        }
+
+        /// The m entries.
+        pub fn as_slice(&self) -> &[f64] {
+            &self.d[..self.dim]
+        }
     }
 
     /// Whether a row-major m×m matrix has only zeros off the diagonal.

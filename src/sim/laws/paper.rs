@@ -122,18 +122,16 @@ impl PaperSpec {
 /// The paper's law compiled for one follower.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PaperLaw {
-    /// k_s + I, m×m row-major.
-    pub ks_plus_identity: Vec<f64>,
+    /// k_s + I.
+    ks_plus_identity: gains::Matrix,
     /// Diagonal of χ.
-    pub chi: Vec<f64>,
+    chi: gains::Diagonal,
     /// α1 [1/s].
     pub alpha1: f64,
     /// α2 [1/s].
     pub alpha2: f64,
     /// ν(0) policy.
     pub nu0: Nu0Policy,
-    /// Whether k_s is diagonal (a cheaper product).
-    diagonal: bool,
 }
 
 impl PaperLaw {
@@ -147,19 +145,28 @@ impl PaperLaw {
         }
         let diagonal = gains::is_diagonal(&ks_plus_identity, m);
         Self {
-            ks_plus_identity,
-            chi: chi.to_vec(),
+            ks_plus_identity: gains::Matrix::new(&ks_plus_identity, m, diagonal),
+            chi: gains::Diagonal::new(chi),
             alpha1,
             alpha2,
             nu0,
-            diagonal,
         }
+    }
+
+    /// k_s + I, row-major m×m.
+    pub fn ks_plus_identity(&self) -> Vec<f64> {
+        self.ks_plus_identity.row_major()
+    }
+
+    /// The diagonal of χ.
+    pub fn chi(&self) -> &[f64] {
+        self.chi.as_slice()
     }
 
     /// The k_s matrix itself (row-major), i.e. `ks_plus_identity − I`.
     pub fn k_s(&self) -> Vec<f64> {
-        let m = self.chi.len();
-        let mut k = self.ks_plus_identity.clone();
+        let m = self.ks_plus_identity.dim();
+        let mut k = self.ks_plus_identity.row_major();
         for i in 0..m {
             k[i * m + i] -= 1.0;
         }
@@ -173,8 +180,8 @@ impl PaperLaw {
         for k in 0..M {
             e2[k] = e.e1_dot[k] + self.alpha1 * e.e1[k];
         }
-        let s = gains::apply(&self.ks_plus_identity, self.diagonal, &e2);
-        let chi = head::<M>(&self.chi);
+        let s = self.ks_plus_identity.apply(&e2);
+        let chi = head::<M>(self.chi.as_slice());
         let mut p = [0.0; M];
         for k in 0..M {
             p[k] = self.alpha2 * s[k] + chi[k] * sgn(e2[k]);
@@ -262,14 +269,14 @@ impl ControlLaw for PaperLaw {
                 term: (0..M).map(|k| w * (pj[k] - pi[k])).collect(),
             });
         });
-        let m = self.chi.len();
+        let m = self.chi.as_slice().len();
         let mut sent = Section::new(
             "Transmitted: s_i = (k_s,i + I) e2_i   and   p_i = α2 s_i + χ_i Sgn(e2_i)",
         );
         sent.gains = vec![
             Gain::scalar("α2", self.alpha2),
             Gain::diagonal_of("k_s", &self.k_s(), m),
-            Gain::diagonal("χ", &self.chi),
+            Gain::diagonal("χ", self.chi.as_slice()),
         ];
         sent.terms = vec![
             Term::new(
@@ -361,9 +368,14 @@ impl ControlLaw for PaperLaw {
     }
 
     fn guarantee(&self) -> Guarantee {
-        let m = self.chi.len();
+        let m = self.ks_plus_identity.dim();
         let k_min = gains::min_symmetric_eigenvalue(&self.k_s(), m);
-        let chi_min = self.chi.iter().copied().fold(f64::INFINITY, f64::min);
+        let chi_min = self
+            .chi
+            .as_slice()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         let half = |name: &str, v: f64| Condition {
             name: format!("(17) {name} > ½"),
             holds: Some(v > 0.5),

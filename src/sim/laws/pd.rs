@@ -52,10 +52,10 @@ impl PdSpec {
         let k_p = gains::positive_definite(r, &format!("{field}.gains.k_p"), &self.gains.k_p, m);
         let k_d = gains::positive_definite(r, &format!("{field}.gains.k_d"), &self.gains.k_d, m);
         let (k_p, k_d) = (k_p?, k_d?);
+        let diagonal = gains::is_diagonal(&k_p, m) && gains::is_diagonal(&k_d, m);
         Some(PdLaw {
-            diagonal: gains::is_diagonal(&k_p, m) && gains::is_diagonal(&k_d, m),
-            k_p,
-            k_d,
+            k_p: gains::Matrix::new(&k_p, m, diagonal),
+            k_d: gains::Matrix::new(&k_d, m, diagonal),
         })
     }
 }
@@ -63,21 +63,17 @@ impl PdSpec {
 /// The PD law compiled for one follower.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PdLaw {
-    /// k_p, m×m row-major.
-    pub k_p: Vec<f64>,
-    /// k_d, m×m row-major.
-    pub k_d: Vec<f64>,
-    diagonal: bool,
+    /// k_p.
+    k_p: gains::Matrix,
+    /// k_d.
+    k_d: gains::Matrix,
 }
 
 impl PdLaw {
     /// k_p e1 and k_d ė1, so that τ = −k_p e1 − k_d ė1 (for the law and for showing it).
     #[inline(always)]
     pub fn terms<const M: usize>(&self, e: &Errors<M>) -> ([f64; M], [f64; M]) {
-        (
-            gains::apply(&self.k_p, self.diagonal, &e.e1),
-            gains::apply(&self.k_d, self.diagonal, &e.e1_dot),
-        )
+        (self.k_p.apply(&e.e1), self.k_d.apply(&e.e1_dot))
     }
 }
 
@@ -108,11 +104,11 @@ impl ControlLaw for PdLaw {
         let mut tau = [0.0; M];
         self.input(e, own, inbox, z, &mut tau, &mut []);
         let (p, d) = self.terms(e);
-        let m = (self.k_p.len() as f64).sqrt() as usize;
+        let m = self.k_p.dim();
         let mut s = Section::new("τ_i = −k_p e1_i − k_d ė1_i");
         s.gains = vec![
-            Gain::diagonal_of("k_p", &self.k_p, m),
-            Gain::diagonal_of("k_d", &self.k_d, m),
+            Gain::diagonal_of("k_p", &self.k_p.row_major(), m),
+            Gain::diagonal_of("k_d", &self.k_d.row_major(), m),
         ];
         // −p − d is (−p) + (−d) exactly, so the parts add up to `input`'s τ bit for bit.
         let neg = |v: [f64; M]| v.map(|x| -x);
@@ -144,8 +140,8 @@ impl ControlLaw for PdLaw {
     }
 
     fn guarantee(&self) -> Guarantee {
-        let m = (self.k_p.len() as f64).sqrt() as usize;
-        let eig = |k: &[f64]| gains::min_symmetric_eigenvalue(k, m);
+        let m = self.k_p.dim();
+        let eig = |k: &gains::Matrix| gains::min_symmetric_eigenvalue(&k.row_major(), m);
         let (kp, kd) = (eig(&self.k_p), eig(&self.k_d));
         Guarantee {
             law: "pd",

@@ -62,9 +62,8 @@ impl SlidingModeSpec {
         let a1 = gains::positive(r, &f("alpha1"), g.alpha1, "use a positive gain such as 0.2");
         let k_s = k_s?;
         Some(SlidingModeLaw {
-            diagonal: gains::is_diagonal(&k_s, m),
-            k_s,
-            beta: beta?,
+            k_s: gains::Matrix::new(&k_s, m, gains::is_diagonal(&k_s, m)),
+            beta: gains::Diagonal::new(&beta?),
             alpha1: a1?,
         })
     }
@@ -73,13 +72,12 @@ impl SlidingModeSpec {
 /// The sliding-mode law compiled for one follower.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SlidingModeLaw {
-    /// k_s, m×m row-major.
-    pub k_s: Vec<f64>,
+    /// k_s.
+    k_s: gains::Matrix,
     /// Diagonal of β.
-    pub beta: Vec<f64>,
+    beta: gains::Diagonal,
     /// α1 [1/s].
     pub alpha1: f64,
-    diagonal: bool,
 }
 
 impl SlidingModeLaw {
@@ -90,8 +88,8 @@ impl SlidingModeLaw {
         for k in 0..M {
             e2[k] = e.e1_dot[k] + self.alpha1 * e.e1[k];
         }
-        let ks = gains::apply(&self.k_s, self.diagonal, &e2);
-        let beta = head::<M>(&self.beta);
+        let ks = self.k_s.apply(&e2);
+        let beta = head::<M>(self.beta.as_slice());
         let mut switching = [0.0; M];
         for k in 0..M {
             switching[k] = beta[k] * sgn(e2[k]);
@@ -127,11 +125,11 @@ impl ControlLaw for SlidingModeLaw {
         let mut tau = [0.0; M];
         self.input(e, own, inbox, z, &mut tau, &mut []);
         let (e2, ks, switching) = self.terms(e);
-        let m = self.beta.len();
+        let m = self.k_s.dim();
         let mut s = Section::new("τ_i = −k_s e2_i − β Sgn(e2_i)");
         s.gains = vec![
-            Gain::diagonal_of("k_s", &self.k_s, m),
-            Gain::diagonal("β", &self.beta),
+            Gain::diagonal_of("k_s", &self.k_s.row_major(), m),
+            Gain::diagonal("β", self.beta.as_slice()),
         ];
         // −a − b is (−a) + (−b) exactly, so the parts add up to `input`'s τ bit for bit.
         let neg = |v: [f64; M]| v.map(|x| -x);
@@ -163,9 +161,14 @@ impl ControlLaw for SlidingModeLaw {
     }
 
     fn guarantee(&self) -> Guarantee {
-        let m = self.beta.len();
-        let k_min = gains::min_symmetric_eigenvalue(&self.k_s, m);
-        let beta_min = self.beta.iter().copied().fold(f64::INFINITY, f64::min);
+        let m = self.k_s.dim();
+        let k_min = gains::min_symmetric_eigenvalue(&self.k_s.row_major(), m);
+        let beta_min = self
+            .beta
+            .as_slice()
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         Guarantee {
             law: "sliding_mode",
             summary: "Classical sliding mode on e2: reaches e2 = 0 (and so the hull) if β exceeds the bound of the disturbance and model terms seen through the network, which the scenario does not give. Discontinuous: under a fixed step it chatters at the step rate.".into(),

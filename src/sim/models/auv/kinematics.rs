@@ -27,6 +27,8 @@ pub(super) struct Attitude {
     pub(super) sth: f64,
     pub(super) cth: f64,
     pub(super) tth: f64,
+    /// `1 / cos θ`.
+    pub(super) inv_cth: f64,
     /// `R_zyx(φ, θ, ψ)`, body to world, row-major.
     pub(super) r: [[f64; 3]; 3],
 }
@@ -62,6 +64,7 @@ impl Attitude {
             sth,
             cth,
             tth: sth / cth,
+            inv_cth: 1.0 / cth,
             r,
         })
     }
@@ -106,7 +109,7 @@ impl Attitude {
     pub(super) fn jt_mul(&self, f: &[f64; 6]) -> [f64; 6] {
         let lin = self.rt_mul([f[0], f[1], f[2]]);
         let (a, b, c) = (f[3], f[4], f[5]);
-        let inv_cth = 1.0 / self.cth;
+        let inv_cth = self.inv_cth;
         [
             lin[0],
             lin[1],
@@ -125,7 +128,7 @@ impl Attitude {
         let wxv = cross(w, v1);
         let lin = self.r_mul([nud[0] + wxv[0], nud[1] + wxv[1], nud[2] + wxv[2]]);
         let (phid, thd) = (qd[3], qd[4]);
-        let inv_cth = 1.0 / self.cth;
+        let inv_cth = self.inv_cth;
         // With a = cφ q − sφ r and b = sφ q + cφ r, the rows of Ṫ ω collapse to the three lines below.
         let a = self.cphi * w[1] - self.sphi * w[2];
         let b = self.sphi * w[1] + self.cphi * w[2];

@@ -58,24 +58,27 @@ pub struct Auv {
     body: Box<BodyMatrices>,
 }
 
-/// The constant body-frame matrices of one vehicle.
+/// The constant body-frame matrices of one vehicle. `repr(C)` with the hot loop's fields first
+/// (`M⁻¹`, `I_o`, `g(η)`'s constants, the form of `C_A`): one contiguous block per vehicle, not lines
+/// scattered over 1.5 kB, which counted at thousands of vehicles (`cargo bench --bench sim`).
 #[derive(Clone, Debug, PartialEq)]
+#[repr(C)]
 struct BodyMatrices {
-    /// `M_RB` about the centre of buoyancy.
-    m_rb: Matrix6<f64>,
-    /// `M = M_RB + M_A`.
-    m: Matrix6<f64>,
     /// `M⁻¹`, from the Cholesky factor of `M`.
     m_inv: Matrix6<f64>,
     /// Lower-right block of `M_RB`: `I_g − m S(r_g)²`.
     i_o: [[f64; 3]; 3],
-    /// `M_A` [kg, kg·m, kg·m²] (`diag(added_mass)` unless a full matrix is given).
-    m_a: Matrix6<f64>,
-    /// How `C_A` is formed.
-    added: AddedMass,
     /// `(W − B, W r_g − B r_b)` when the vehicle is not neutrally buoyant about its origin; `None`: Fossen's
     /// REMUS (W = B, CB at the origin), whose `g(η)` keeps its own evaluation order (golden digests).
     restoring: Option<(f64, [f64; 3])>,
+    /// How `C_A` is formed.
+    added: AddedMass,
+    /// `M_RB` about the centre of buoyancy.
+    m_rb: Matrix6<f64>,
+    /// `M = M_RB + M_A`.
+    m: Matrix6<f64>,
+    /// `M_A` [kg, kg·m, kg·m²] (`diag(added_mass)` unless a full matrix is given).
+    m_a: Matrix6<f64>,
 }
 
 /// The added-mass matrix in the form the Coriolis term needs.
