@@ -144,7 +144,8 @@ pub struct ContainmentApp {
     /// A short informational message (saved, loaded).
     notice: Option<String>,
     files: Files,
-    fps: f64,
+    /// Frame intervals (fps, worst and mean of the last frames).
+    frames: stepper::FrameMeter,
     applied_theme: Option<bool>,
     /// The "Swarm…" form is open.
     swarm_form: bool,
@@ -212,6 +213,10 @@ impl ContainmentApp {
                 .map(|p| (std::path::PathBuf::from(p), f64::NEG_INFINITY));
             // CONTAINMENT_UI=minimal shows what an embedded page shows (`?ui=minimal` on the web).
             app.minimal = std::env::var("CONTAINMENT_UI").is_ok_and(|v| v == "minimal");
+            // CONTAINMENT_SPEED=max (or a factor such as 2) starts at that speed.
+            if let Ok(v) = std::env::var("CONTAINMENT_SPEED") {
+                app.set_speed_from(&format!("CONTAINMENT_SPEED={v}"), &v);
+            }
             // CONTAINMENT_SWEEP=run opens the Sweep tab and starts its default sweep.
             if std::env::var("CONTAINMENT_SWEEP").is_ok_and(|v| v == "run") {
                 app.settings.side_tab = SideTab::Sweep;
@@ -238,6 +243,10 @@ impl ContainmentApp {
             }
             // index.html?ui=minimal (embedding): the 3D view, the play button and the plots.
             app.minimal = web::query_param("ui").as_deref() == Some("minimal");
+            // index.html?speed=max (or a factor such as 2) starts at that speed.
+            if let Some(v) = web::query_param("speed") {
+                app.set_speed_from(&format!("?speed={v}"), &v);
+            }
             // index.html?sweep=run opens the Sweep tab and starts its default sweep.
             if web::query_param("sweep").as_deref() == Some("run") {
                 app.settings.side_tab = SideTab::Sweep;
@@ -300,7 +309,7 @@ impl ContainmentApp {
             error: None,
             notice: None,
             files: Files::default(),
-            fps: 0.0,
+            frames: stepper::FrameMeter::default(),
             applied_theme: None,
             swarm_form: false,
             swarm_error: None,
@@ -618,14 +627,7 @@ impl ContainmentApp {
     /// and the checks. [`Self::ui_root`] calls it once per frame; headless tools (the long-run
     /// memory test) call it directly.
     pub fn step_frame(&mut self, real_dt: f64) {
-        if real_dt > 0.0 && real_dt.is_finite() {
-            let inst = 1.0 / real_dt;
-            self.fps = if self.fps > 0.0 {
-                0.95 * self.fps + 0.05 * inst
-            } else {
-                inst
-            };
-        }
+        self.frames.record(real_dt);
         self.advance(real_dt);
         self.refresh_check();
         self.sweep.poll(real_dt);
@@ -667,6 +669,19 @@ impl ContainmentApp {
         };
         if let Err(e) = r {
             self.stopped_with(e);
+        }
+    }
+
+    /// The speed from a start-up setting (`source` names it in the banner if it is not one).
+    fn set_speed_from(&mut self, source: &str, text: &str) {
+        match Speed::parse(text) {
+            Ok(speed) => self.settings.speed = speed,
+            Err(e) => {
+                log::error!("{source}: {e}");
+                self.error = Some(theme::plain(&format!(
+                    "{source}: {e} (the saved speed is kept)"
+                )));
+            }
         }
     }
 

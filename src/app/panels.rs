@@ -224,7 +224,9 @@ impl ContainmentApp {
             self.reset();
         }
         ui.separator();
-        ui.label("Speed");
+        ui.label("Speed").on_hover_text(
+            "max: the simulation takes most of each frame (frames kept under about 45 ms); the top bar shows the real-time factor it reaches",
+        );
         egui::ComboBox::from_id_salt("speed")
             .width(64.0)
             .selected_text(self.settings.speed.label())
@@ -283,7 +285,7 @@ impl ContainmentApp {
         } else {
             ui.label("paused");
         }
-        ui.label(RichText::new(format!("{:.0} fps", self.fps)).weak());
+        ui.label(RichText::new(format!("{:.0} fps", self.frames.fps())).weak());
         if let Some(tc) = self.run.containment_time() {
             ui.colored_label(
                 theme::verdict(Some(true), self.settings.dark),

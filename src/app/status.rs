@@ -16,6 +16,12 @@ pub struct AppStatus {
     pub real_time_factor: f64,
     /// Frames per second (smoothed).
     pub fps: f64,
+    /// The longest of the last 60 frame intervals [ms].
+    pub frame_ms_worst: f64,
+    /// The mean of the last 60 frame intervals [ms].
+    pub frame_ms_mean: f64,
+    /// At speed "max": the stepping budget of a frame now [ms] (learnt to keep frames short).
+    pub max_speed_budget_ms: f64,
     /// Number of followers F.
     pub followers: usize,
     /// Number of leaders L.
@@ -85,7 +91,10 @@ impl ContainmentApp {
             sim_time_secs: sim.time_secs(),
             playing: self.playing,
             real_time_factor: self.stepper.real_time_factor(),
-            fps: self.fps,
+            fps: self.frames.fps(),
+            frame_ms_worst: 1e3 * self.frames.worst_secs(),
+            frame_ms_mean: 1e3 * self.frames.mean_secs(),
+            max_speed_budget_ms: 1e3 * self.stepper.max_speed_budget_secs(),
             followers: sim.num_followers(),
             leaders: sim.num_leaders(),
             scenario: sim.scenario().name.clone(),

@@ -53,18 +53,88 @@ impl Speed {
             Speed::Max => "max".to_owned(),
         }
     }
+
+    /// From `max` or a positive factor (`2`, `0.5`, `2x`), as `CONTAINMENT_SPEED` and `?speed=` give it.
+    pub fn parse(text: &str) -> Result<Speed, String> {
+        let t = text.trim();
+        if t.eq_ignore_ascii_case("max") {
+            return Ok(Speed::Max);
+        }
+        let number = t.trim_end_matches(['x', 'X', '×']);
+        match number.parse::<f64>() {
+            Ok(f) if f.is_finite() && f > 0.0 && f <= 1000.0 => Ok(Speed::Factor(f)),
+            _ => Err(format!(
+                "speed '{text}' is not 'max' or a factor between 0 and 1000 (e.g. 1, 0.5, 10)"
+            )),
+        }
+    }
 }
 
 /// Real time longer than this between two frames (a stall, a hidden tab) is not owed to the simulation [s].
 const MAX_FRAME_SECS: f64 = 0.25;
 /// Largest stepping budget of one frame when frames are slow [s].
 pub const MAX_BUDGET_SECS: f64 = 0.03;
+/// At maximum speed the frames stay shorter than this [s]: the stepping budget grows while frames
+/// are shorter than [`MAX_SPEED_GROW_SECS`] and shrinks when one is longer than this.
+pub const MAX_SPEED_FRAME_SECS: f64 = 0.045;
+/// At maximum speed the stepping budget grows while frames take less than this [s].
+const MAX_SPEED_GROW_SECS: f64 = 0.035;
+/// How much the maximum-speed budget grows per short frame [s].
+const MAX_SPEED_GROW_STEP_SECS: f64 = 0.000_5;
 /// Longer gaps than this (a suspended laptop) are left out of the real-time meter [s].
 const MAX_METERED_SECS: f64 = 5.0;
 /// Hard cap on steps in one frame, whatever the clock says.
 const MAX_STEPS_PER_FRAME: u64 = 200_000;
 /// Time constant of the smoothed real-time factor [s of real time].
 const SMOOTHING_SECS: f64 = 1.0;
+
+/// Frames counted by [`FrameMeter`] for its worst and mean interval.
+const FRAME_WINDOW: usize = 60;
+
+/// The frame intervals: a smoothed fps and the worst and mean of the last [`FRAME_WINDOW`] frames.
+#[derive(Clone, Debug, Default)]
+pub struct FrameMeter {
+    fps: f64,
+    recent: std::collections::VecDeque<f64>,
+}
+
+impl FrameMeter {
+    /// A frame `real_dt` seconds after the previous one (ignored unless positive and finite).
+    pub fn record(&mut self, real_dt: f64) {
+        if !(real_dt > 0.0 && real_dt.is_finite()) {
+            return;
+        }
+        let inst = 1.0 / real_dt;
+        self.fps = if self.fps > 0.0 {
+            0.95 * self.fps + 0.05 * inst
+        } else {
+            inst
+        };
+        if self.recent.len() == FRAME_WINDOW {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(real_dt);
+    }
+
+    /// Frames per second (smoothed).
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// The longest of the last frames [s] (0 before the first).
+    pub fn worst_secs(&self) -> f64 {
+        self.recent.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The mean of the last frames [s] (0 before the first).
+    pub fn mean_secs(&self) -> f64 {
+        if self.recent.is_empty() {
+            0.0
+        } else {
+            self.recent.iter().sum::<f64>() / self.recent.len() as f64
+        }
+    }
+}
 
 /// What one frame of stepping did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -91,6 +161,9 @@ pub struct Stepper {
     real_sum: f64,
     /// The last frames could not simulate what was asked (smoothed over a few frames).
     behind_frames: u32,
+    /// At maximum speed: the stepping budget that keeps frames under [`MAX_SPEED_FRAME_SECS`],
+    /// learnt from the frame intervals (the drawing's cost is not known in advance) [s].
+    max_speed_budget_secs: f64,
 }
 
 impl Default for Stepper {
@@ -102,6 +175,7 @@ impl Default for Stepper {
             sim_sum: 0.0,
             real_sum: 0.0,
             behind_frames: 0,
+            max_speed_budget_secs: MAX_BUDGET_SECS,
         }
     }
 }
@@ -128,6 +202,11 @@ impl Stepper {
         } else {
             0.0
         }
+    }
+
+    /// The stepping budget of a frame at maximum speed now [s].
+    pub fn max_speed_budget_secs(&self) -> f64 {
+        self.max_speed_budget_secs
     }
 
     /// Whether the simulation is currently slower than asked.
@@ -181,9 +260,12 @@ impl Stepper {
             Speed::Max => MAX_STEPS_PER_FRAME,
         }
         .min(MAX_STEPS_PER_FRAME);
-        let budget = self
-            .budget_secs
-            .max((self.frame_share * real_dt).min(MAX_BUDGET_SECS));
+        let budget = match speed {
+            Speed::Factor(_) => self
+                .budget_secs
+                .max((self.frame_share * real_dt).min(MAX_BUDGET_SECS)),
+            Speed::Max => self.learn_max_speed_budget(raw_dt),
+        };
         let mut out = FrameOutcome::default();
         while out.steps < wanted {
             if elapsed() >= budget {
@@ -217,6 +299,23 @@ impl Stepper {
         }
         self.meter(out.steps as f64 * dt, raw_dt);
         out
+    }
+
+    /// At maximum speed the simulation may use most of a frame: the budget grows by a little
+    /// while frames are short and shrinks by a fifth after a frame longer than
+    /// [`MAX_SPEED_FRAME_SECS`] (drawing many vehicles in software costs tens of ms), never below
+    /// the normal budget.
+    fn learn_max_speed_budget(&mut self, frame_secs: f64) -> f64 {
+        let b = self.max_speed_budget_secs;
+        let b = if frame_secs > MAX_SPEED_FRAME_SECS {
+            0.8 * b
+        } else if frame_secs < MAX_SPEED_GROW_SECS {
+            b + MAX_SPEED_GROW_STEP_SECS
+        } else {
+            b
+        };
+        self.max_speed_budget_secs = b.clamp(self.budget_secs, MAX_SPEED_FRAME_SECS);
+        self.max_speed_budget_secs
     }
 }
 
@@ -287,20 +386,88 @@ mod tests {
         // At 10 fps (0.1 s frames) the budget grows from 8 ms to 30 % of the frame, capped at 30 ms.
         let mut run = demo();
         let mut st = Stepper::default();
+        let fast = Speed::Factor(1000.0);
         let mut calls = 0.0;
-        let out = st.advance(&mut run, 0.1, Speed::Max, || {
+        let out = st.advance(&mut run, 0.1, fast, || {
             let t = calls * 0.001;
             calls += 1.0;
             t
         });
         assert_eq!(out.steps, 30);
         let mut calls = 0.0;
-        let out = st.advance(&mut run, 1.0 / 60.0, Speed::Max, || {
+        let out = st.advance(&mut run, 1.0 / 60.0, fast, || {
             let t = calls * 0.001;
             calls += 1.0;
             t
         });
         assert_eq!(out.steps, 8);
+    }
+
+    /// Steps one frame of `frame_secs` at maximum speed with a clock that says each step costs 1 ms.
+    fn max_speed_frame(st: &mut Stepper, run: &mut Run, frame_secs: f64) -> u64 {
+        let mut calls = 0.0;
+        st.advance(run, frame_secs, Speed::Max, || {
+            let t = calls * 0.001;
+            calls += 1.0;
+            t
+        })
+        .steps
+    }
+
+    #[test]
+    fn max_speed_uses_most_of_short_frames_and_backs_off_from_long_ones() {
+        let mut run = demo();
+        let mut st = Stepper::default();
+        // Short frames (20 ms): the budget grows from 30 ms to the 45 ms cap, 0.5 ms a frame.
+        let first = max_speed_frame(&mut st, &mut run, 0.02);
+        assert_eq!(first, 31);
+        let mut last = first;
+        for _ in 0..60 {
+            last = max_speed_frame(&mut st, &mut run, 0.02);
+        }
+        assert_eq!(last, 45);
+        assert!((st.max_speed_budget_secs() - MAX_SPEED_FRAME_SECS).abs() < 1e-12);
+        // Frames of 40 ms (between 35 and 45) hold it.
+        assert_eq!(max_speed_frame(&mut st, &mut run, 0.04), 45);
+        // A 60 ms frame (the drawing got expensive) takes a fifth off each time, down to the
+        // normal 8 ms budget and never below it.
+        assert_eq!(max_speed_frame(&mut st, &mut run, 0.06), 36);
+        for _ in 0..20 {
+            max_speed_frame(&mut st, &mut run, 0.06);
+        }
+        assert_eq!(max_speed_frame(&mut st, &mut run, 0.06), 8);
+        assert!(!st.behind(), "maximum speed is never 'behind'");
+    }
+
+    #[test]
+    fn frame_meter_keeps_the_worst_of_the_last_frames() {
+        let mut m = FrameMeter::default();
+        assert_eq!((m.worst_secs(), m.mean_secs(), m.fps()), (0.0, 0.0, 0.0));
+        m.record(0.2);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            m.record(bad);
+        }
+        assert_eq!(m.worst_secs(), 0.2);
+        assert!((m.fps() - 5.0).abs() < 1e-12);
+        for _ in 0..FRAME_WINDOW {
+            m.record(0.02);
+        }
+        // The slow frame has left the window.
+        assert_eq!(m.worst_secs(), 0.02);
+        assert!((m.mean_secs() - 0.02).abs() < 1e-12);
+    }
+
+    #[test]
+    fn speeds_parse_from_text() {
+        assert_eq!(Speed::parse("max"), Ok(Speed::Max));
+        assert_eq!(Speed::parse(" MAX "), Ok(Speed::Max));
+        assert_eq!(Speed::parse("2"), Ok(Speed::Factor(2.0)));
+        assert_eq!(Speed::parse("0.5x"), Ok(Speed::Factor(0.5)));
+        assert_eq!(Speed::parse("10×"), Ok(Speed::Factor(10.0)));
+        for bad in ["", "0", "-1", "fast", "NaN", "inf", "1e9"] {
+            let e = Speed::parse(bad).expect_err(bad);
+            assert!(e.contains("'max' or a factor"), "{bad}: {e}");
+        }
     }
 
     #[test]
