@@ -7,24 +7,25 @@
 //! per frame; the CLI in a loop. Laws and edges can be replaced between steps without touching
 //! the integrated state.
 
+mod closed_loop;
+
+use self::closed_loop::{Plant, fill_leaders, rhs};
 use super::actuator::Actuator;
 use super::breakdown::{self, Breakdown};
-use super::controller::{self, ControllerSignals, InputsMut, MessagesMut, NetworkState, Round1};
+use super::controller::{self, ControllerSignals, NetworkState};
 use super::current::CurrentSpec;
 use super::disturbance::{Disturbance, DisturbanceRng};
 use super::graph::Topology;
-use super::integrator::{OdeSystem, Rk4};
+use super::integrator::Rk4;
 use super::laws::{Law, LawSpec};
 use super::layout::StateLayout;
-use super::leaders::{LeaderTrajectory, SinCosCache};
-use super::models::{DisturbanceLaw, Guard, MAX_DIM, Model, ModelError};
+use super::leaders::LeaderTrajectory;
+use super::models::{Guard, MAX_DIM, Model, ModelError};
 use super::network::schedule::Schedule;
 use super::network::{Channels, Live, NetState, NetworkSpec, Received, Stage};
-use super::parallel::{Slots, over_followers, parallel};
 use super::scenario::{EdgeSpec, GainOverride, Scenario};
 use super::validate::{self, Report};
 use nalgebra::DMatrix;
-use std::ops::Range;
 
 /// Why a run stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -853,228 +854,4 @@ fn closest_guard(sys: &System, x: &[f64], level: Guard) -> Option<(usize, ModelE
         })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _, e)| (i, e))
-}
-
-fn fill_leaders(sys: &System, t: f64, scratch: &mut Scratch) {
-    let m = sys.dim;
-    let mut cache = SinCosCache::default();
-    for (l, traj) in sys.leaders.iter().enumerate() {
-        traj.eval_cached(
-            t,
-            &mut scratch.leader_q[l * m..(l + 1) * m],
-            &mut scratch.leader_qd[l * m..(l + 1) * m],
-            &mut cache,
-        );
-    }
-}
-
-/// The closed loop as an ODE for the integrator, borrowing the fixed parts for one step.
-struct Plant<'a> {
-    sys: &'a System,
-    dist: &'a Disturbance,
-    scratch: &'a mut Scratch,
-    /// The channels' state, when some arc is not instant.
-    net: Option<&'a mut NetState>,
-    /// The step being taken: its index and start time, and dt.
-    step: u64,
-    t0: f64,
-    dt: f64,
-}
-
-impl OdeSystem for Plant<'_> {
-    type Error = Failure;
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Failure> {
-        // The integrator's stage times are t0, t0 + dt/2 (twice) and t0 + dt, computed as here.
-        let part = if t == self.t0 {
-            0
-        } else if t == self.t0 + 0.5 * self.dt {
-            1
-        } else {
-            2
-        };
-        let stage = Stage {
-            step: self.step,
-            part,
-            commit: true,
-        };
-        let net = self.net.as_deref_mut().map(|n| (n, stage));
-        rhs(self.sys, self.dist, t, x, dx, self.scratch, net)
-    }
-}
-
-/// dx/dt at (t, x): q̇ → dq, the controller's rounds → dz, plants → dq̇.
-///
-/// Two passes over the followers, as the controller's two rounds: (1) every follower's e1, ė1 and
-/// message; (2) every follower's τ_i, ż_i and then its plant's q̈_i. Each pass writes only its
-/// followers' slots, so both run through [`over_followers`], on one thread or several.
-fn rhs(
-    sys: &System,
-    dist: &Disturbance,
-    t: f64,
-    x: &[f64],
-    dx: &mut [f64],
-    scratch: &mut Scratch,
-    mut net: Option<(&mut NetState, Stage)>,
-) -> Result<(), Failure> {
-    let m = sys.dim;
-    let nf = sys.models.len();
-    let (q, qd, z) = sys.layout.split(x);
-    fill_leaders(sys, t, scratch);
-    let Scratch {
-        signals: sig,
-        leader_q,
-        leader_qd,
-        received,
-        received_msg,
-    } = scratch;
-    let live = Live {
-        q,
-        qd,
-        leader_q,
-        leader_qd,
-    };
-    let channels = sys.channels.as_ref().zip(net.as_mut());
-    if let Some((ch, (st, stage))) = &channels {
-        ch.receive_states(st, *stage, live, &sys.leaders, received);
-    }
-    let state = NetworkState {
-        dim: m,
-        q,
-        qd,
-        z,
-        z_offsets: sys.layout.z_offsets(),
-        leader_q,
-        leader_qd,
-        received: channels.is_some().then_some(&*received),
-    };
-    let (dq, dqd, dz, da) = sys.layout.split4_mut(dx);
-    let actuator_state = sys.layout.split4(x).3;
-    dq.copy_from_slice(qd);
-    let stage = dist.stage(t);
-    let stride = sig.message_stride;
-    let threads = parallel(nf * m);
-    let _ = over_followers::<std::convert::Infallible, 3>(
-        nf,
-        threads,
-        [
-            (&mut sig.e1, Slots::Stride(m)),
-            (&mut sig.e1_dot, Slots::Stride(m)),
-            (&mut sig.messages, Slots::Stride(stride)),
-        ],
-        |range, [e1, e1_dot, messages]| {
-            let out = MessagesMut {
-                e1,
-                e1_dot,
-                messages,
-            };
-            controller::messages(&sys.topology, &sys.laws, &state, range, stride, out);
-            Ok(())
-        },
-    );
-    if let Some((ch, (st, stage))) = &channels {
-        ch.receive_messages(st, *stage, &sig.messages, received_msg);
-    }
-    let r1 = Round1 {
-        e1: &sig.e1,
-        e1_dot: &sig.e1_dot,
-        messages: &sig.messages,
-        stride,
-        received: channels.is_some().then_some(&received_msg[..]),
-    };
-    let result = over_followers(
-        nf,
-        threads,
-        [
-            (&mut sig.tau, Slots::Stride(m)),
-            (dz, Slots::Offsets(sys.layout.z_offsets())),
-            (dqd, Slots::Stride(m)),
-            (da, Slots::Offsets(sys.layout.a_offsets())),
-        ],
-        |range, [tau, z_dot, qdd, a_dot]| {
-            controller::inputs(
-                &sys.topology,
-                &sys.laws,
-                &state,
-                &r1,
-                range.clone(),
-                InputsMut { tau, z_dot },
-            );
-            let acts = Actuation {
-                state: actuator_state,
-                state_dot: a_dot,
-            };
-            plants(sys, dist, &stage, t, &state, range, tau, qdd, acts)
-        },
-    );
-    if let Some((ch, (st, stage))) = channels {
-        ch.commit(st, *stage, live, &sig.messages, received, received_msg);
-    }
-    result
-}
-
-/// The actuators' lag states (all of A) and their derivatives (just the followers of one range).
-struct Actuation<'a> {
-    state: &'a [f64],
-    state_dot: &'a mut [f64],
-}
-
-/// q̈ of the followers in `range` from their τ (`tau`, `qdd`: just those followers, range.len()·m).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn plants(
-    sys: &System,
-    dist: &Disturbance,
-    stage: &DisturbanceLaw,
-    t: f64,
-    state: &NetworkState<'_>,
-    range: Range<usize>,
-    tau: &[f64],
-    qdd: &mut [f64],
-    acts: Actuation<'_>,
-) -> Result<(), Failure> {
-    let m = sys.dim;
-    let i0 = range.start;
-    let a0 = sys.layout.a_offsets().get(i0).copied().unwrap_or(0);
-    let mut applied = [0.0; MAX_DIM];
-    for i in range {
-        let (Some(model), Some(q), Some(qd)) = (
-            sys.models.get(i),
-            state.q.get(i * m..(i + 1) * m),
-            state.qd.get(i * m..(i + 1) * m),
-        ) else {
-            break;
-        };
-        let local = (i - i0) * m..(i - i0 + 1) * m;
-        let (Some(tau), Some(qdd)) = (tau.get(local.clone()), qdd.get_mut(local)) else {
-            break;
-        };
-        // The actuator (if any) turns the law's command into the delivered τ and its lag's ż.
-        let tau = match sys.actuators.get(i) {
-            Some(Some(act)) => {
-                let (r, applied) = (sys.layout.a_of(i), &mut applied[..m]);
-                let local = r.start - a0..r.end - a0;
-                let state = acts.state.get(r).unwrap_or(&[]);
-                let mut none = [0.0; 0];
-                let state_dot = match acts.state_dot.get_mut(local) {
-                    Some(s) => s,
-                    None => &mut none[..],
-                };
-                act.apply(tau, state, applied, state_dot);
-                &*applied
-            }
-            _ => tau,
-        };
-        let mut law = dist.for_follower(stage, i);
-        if let Some(Some(current)) = sys.currents.get(i) {
-            law.current = Some(current.at(t));
-        }
-        model
-            .acceleration(q, qd, tau, &law, qdd)
-            .map_err(|source| Failure {
-                t_secs: t,
-                follower: i,
-                kind: FailureKind::Model(source),
-            })?;
-    }
-    Ok(())
 }
