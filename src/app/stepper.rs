@@ -163,6 +163,8 @@ pub struct Stepper {
     behind_frames: u32,
     /// At maximum speed: the stepping budget that keeps frames under [`MAX_SPEED_FRAME_SECS`],
     /// learnt from the frame intervals (the drawing's cost is not known in advance) [s].
+    learnt_max_budget_secs: f64,
+    /// The budget the last frame at maximum speed had [s].
     max_speed_budget_secs: f64,
 }
 
@@ -175,6 +177,7 @@ impl Default for Stepper {
             sim_sum: 0.0,
             real_sum: 0.0,
             behind_frames: 0,
+            learnt_max_budget_secs: MAX_BUDGET_SECS,
             max_speed_budget_secs: MAX_BUDGET_SECS,
         }
     }
@@ -204,7 +207,7 @@ impl Stepper {
         }
     }
 
-    /// The stepping budget of a frame at maximum speed now [s].
+    /// The stepping budget the last frame at maximum speed had [s].
     pub fn max_speed_budget_secs(&self) -> f64 {
         self.max_speed_budget_secs
     }
@@ -260,11 +263,17 @@ impl Stepper {
             Speed::Max => MAX_STEPS_PER_FRAME,
         }
         .min(MAX_STEPS_PER_FRAME);
+        // Max learns a budget that keeps frames short; when the drawing alone takes longer than
+        // that (a software renderer), it still gets what a factor speed would, never less.
         let budget = match speed {
-            Speed::Factor(_) => self
-                .budget_secs
-                .max((self.frame_share * real_dt).min(MAX_BUDGET_SECS)),
-            Speed::Max => self.learn_max_speed_budget(raw_dt),
+            Speed::Factor(_) => self.frame_budget(real_dt),
+            Speed::Max => {
+                let b = self
+                    .learn_max_speed_budget(raw_dt)
+                    .max(self.frame_budget(real_dt));
+                self.max_speed_budget_secs = b;
+                b
+            }
         };
         let mut out = FrameOutcome::default();
         while out.steps < wanted {
@@ -301,12 +310,19 @@ impl Stepper {
         out
     }
 
+    /// The stepping budget of a frame `real_dt` after the last at a factor speed: the normal
+    /// budget, or a share of a slow frame's interval up to [`MAX_BUDGET_SECS`].
+    fn frame_budget(&self, real_dt: f64) -> f64 {
+        self.budget_secs
+            .max((self.frame_share * real_dt).min(MAX_BUDGET_SECS))
+    }
+
     /// At maximum speed the simulation may use most of a frame: the budget grows by a little
     /// while frames are short and shrinks by a fifth after a frame longer than
     /// [`MAX_SPEED_FRAME_SECS`] (drawing many vehicles in software costs tens of ms), never below
     /// the normal budget.
     fn learn_max_speed_budget(&mut self, frame_secs: f64) -> f64 {
-        let b = self.max_speed_budget_secs;
+        let b = self.learnt_max_budget_secs;
         let b = if frame_secs > MAX_SPEED_FRAME_SECS {
             0.8 * b
         } else if frame_secs < MAX_SPEED_GROW_SECS {
@@ -314,8 +330,8 @@ impl Stepper {
         } else {
             b
         };
-        self.max_speed_budget_secs = b.clamp(self.budget_secs, MAX_SPEED_FRAME_SECS);
-        self.max_speed_budget_secs
+        self.learnt_max_budget_secs = b.clamp(self.budget_secs, MAX_SPEED_FRAME_SECS);
+        self.learnt_max_budget_secs
     }
 }
 
@@ -429,14 +445,37 @@ mod tests {
         assert!((st.max_speed_budget_secs() - MAX_SPEED_FRAME_SECS).abs() < 1e-12);
         // Frames of 40 ms (between 35 and 45) hold it.
         assert_eq!(max_speed_frame(&mut st, &mut run, 0.04), 45);
-        // A 60 ms frame (the drawing got expensive) takes a fifth off each time, down to the
-        // normal 8 ms budget and never below it.
+        // A 60 ms frame (the drawing got expensive) takes a fifth off each time, down to what a
+        // factor speed gets from such a frame (30 % of it, 18 ms) and never below it.
         assert_eq!(max_speed_frame(&mut st, &mut run, 0.06), 36);
         for _ in 0..20 {
             max_speed_frame(&mut st, &mut run, 0.06);
         }
-        assert_eq!(max_speed_frame(&mut st, &mut run, 0.06), 8);
+        assert_eq!(max_speed_frame(&mut st, &mut run, 0.06), 18);
+        assert!((st.learnt_max_budget_secs - 0.008).abs() < 1e-12);
+        assert!((st.max_speed_budget_secs() - 0.018).abs() < 1e-12);
         assert!(!st.behind(), "maximum speed is never 'behind'");
+    }
+
+    #[test]
+    fn max_speed_is_never_slower_than_a_factor_when_drawing_alone_is_slow() {
+        // 140 ms frames (1,000 AUVs drawn by a software renderer): frames cannot be kept short,
+        // so max steps as much as the fastest factor speed would (30 ms), not the 8 ms floor.
+        let mut run = demo();
+        let (mut max, mut factor) = (Stepper::default(), Stepper::default());
+        for _ in 0..40 {
+            let m = max_speed_frame(&mut max, &mut run, 0.14);
+            let mut calls = 0.0;
+            let f = factor
+                .advance(&mut run, 0.14, Speed::Factor(1000.0), || {
+                    let t = calls * 0.001;
+                    calls += 1.0;
+                    t
+                })
+                .steps;
+            assert!(m >= f, "max took {m} steps, a factor speed {f}");
+            assert_eq!(f, 30);
+        }
     }
 
     #[test]
