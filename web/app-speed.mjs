@@ -7,30 +7,42 @@
 //        [--warmup-secs 10] [--secs 20] [--out FILE.json]
 
 import { writeFileSync } from 'node:fs';
+import { parseArgs as parseArgsUtil } from 'node:util';
 import { MODE_FLAGS, check, fmt, launch, newRecordedPage, readStatus, sleep, waitForStatus } from './common.mjs';
 
+// Node's own argument parser (util.parseArgs): long options with values, unknown ones rejected.
 function parseArgs(argv) {
-    const args = { url: null, mode: 'webgl2', preset: 'swarm:1000:auv', speed: 'max', warmupSecs: 10, secs: 20, out: null };
-    for (let i = 0; i < argv.length; i++) {
-        const next = () => {
-            if (i + 1 >= argv.length) usage(`${argv[i]} needs a value`);
-            return argv[++i];
-        };
-        switch (argv[i]) {
-            case '--url': args.url = next(); break;
-            case '--mode': args.mode = next(); break;
-            case '--preset': args.preset = next(); break;
-            case '--speed': args.speed = next(); break;
-            case '--warmup-secs': args.warmupSecs = Number(next()); break;
-            case '--secs': args.secs = Number(next()); break;
-            case '--out': args.out = next(); break;
-            default: usage(`unknown argument ${argv[i]}`);
-        }
+    let values;
+    try {
+        ({ values } = parseArgsUtil({
+            args: argv,
+            strict: true,
+            options: {
+                url: { type: 'string' },
+                mode: { type: 'string', default: 'webgl2' },
+                preset: { type: 'string', default: 'swarm:1000:auv' },
+                speed: { type: 'string', default: 'max' },
+                'warmup-secs': { type: 'string', default: '10' },
+                secs: { type: 'string', default: '20' },
+                out: { type: 'string' },
+            },
+        }));
+    } catch (e) {
+        usage(e.message);
     }
+    const args = {
+        url: values.url ?? null,
+        mode: values.mode,
+        preset: values.preset,
+        speed: values.speed,
+        warmupSecs: Number(values['warmup-secs']),
+        secs: Number(values.secs),
+        out: values.out ?? null,
+    };
     if (!args.url) usage('--url is required (e.g. http://127.0.0.1:8080/index.html)');
     if (!(args.mode in MODE_FLAGS)) usage(`--mode must be one of ${Object.keys(MODE_FLAGS).join(', ')}`);
-    for (const k of ['warmupSecs', 'secs']) {
-        if (!(Number.isFinite(args[k]) && args[k] >= 1)) usage(`--${k.replace('Secs', '-secs')} must be a number >= 1`);
+    for (const [flag, v] of [['--warmup-secs', args.warmupSecs], ['--secs', args.secs]]) {
+        if (!(Number.isFinite(v) && v >= 1)) usage(`${flag} must be a number >= 1`);
     }
     return args;
 }
