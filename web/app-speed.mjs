@@ -7,38 +7,13 @@
 //        [--warmup-secs 10] [--secs 20] [--out FILE.json]
 
 import { writeFileSync } from 'node:fs';
-import { parseArgs as parseArgsUtil } from 'node:util';
-import { MODE_FLAGS, check, fmt, launch, newRecordedPage, readStatus, sleep, waitForStatus } from './common.mjs';
+import { MODE_FLAGS, check, fmt, launch, newRecordedPage, options, readStatus, sleep, waitForStatus } from './common.mjs';
 
-// Node's own argument parser (util.parseArgs): long options with values, unknown ones rejected.
 function parseArgs(argv) {
-    let values;
-    try {
-        ({ values } = parseArgsUtil({
-            args: argv,
-            strict: true,
-            options: {
-                url: { type: 'string' },
-                mode: { type: 'string', default: 'webgl2' },
-                preset: { type: 'string', default: 'swarm:1000:auv' },
-                speed: { type: 'string', default: 'max' },
-                'warmup-secs': { type: 'string', default: '10' },
-                secs: { type: 'string', default: '20' },
-                out: { type: 'string' },
-            },
-        }));
-    } catch (e) {
-        usage(e.message);
-    }
-    const args = {
-        url: values.url ?? null,
-        mode: values.mode,
-        preset: values.preset,
-        speed: values.speed,
-        warmupSecs: Number(values['warmup-secs']),
-        secs: Number(values.secs),
-        out: values.out ?? null,
-    };
+    const args = options(argv, {
+        url: {}, mode: { default: 'webgl2' }, preset: { default: 'swarm:1000:auv' }, speed: { default: 'max' },
+        'warmup-secs': { default: 10, number: true }, secs: { default: 20, number: true }, out: {},
+    }, usage);
     if (!args.url) usage('--url is required (e.g. http://127.0.0.1:8080/index.html)');
     if (!(args.mode in MODE_FLAGS)) usage(`--mode must be one of ${Object.keys(MODE_FLAGS).join(', ')}`);
     for (const [flag, v] of [['--warmup-secs', args.warmupSecs], ['--secs', args.secs]]) {

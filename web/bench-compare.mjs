@@ -6,34 +6,23 @@
 //        [--steps 300] [--rounds 3] [--out FILE.json]
 
 import { writeFileSync } from 'node:fs';
-import { MODE_FLAGS, launch, newRecordedPage, waitForStatus, fmt } from './common.mjs';
+import { MODE_FLAGS, launch, newRecordedPage, options, waitForStatus, fmt } from './common.mjs';
 
 function parseArgs(argv) {
-    const args = { mode: 'webgl2', a: null, b: null, model: 'auv', followers: 1000, steps: 300, rounds: 3, out: null };
-    for (let i = 0; i < argv.length; i++) {
-        const next = () => {
-            if (i + 1 >= argv.length) usage(`${argv[i]} needs a value`);
-            return argv[++i];
-        };
-        const named = (text) => {
-            const k = text.indexOf('=');
-            if (k < 1) usage(`expected NAME=URL, got ${text}`);
-            return { name: text.slice(0, k), url: text.slice(k + 1) };
-        };
-        switch (argv[i]) {
-            case '--mode': args.mode = next(); break;
-            case '--a': args.a = named(next()); break;
-            case '--b': args.b = named(next()); break;
-            case '--model': args.model = next(); break;
-            case '--followers': args.followers = Number(next()); break;
-            case '--steps': args.steps = Number(next()); break;
-            case '--rounds': args.rounds = Number(next()); break;
-            case '--out': args.out = next(); break;
-            default: usage(`unknown argument ${argv[i]}`);
-        }
-    }
+    const args = options(argv, {
+        mode: { default: 'webgl2' }, a: {}, b: {}, model: { default: 'auv' },
+        followers: { default: 1000, number: true }, steps: { default: 300, number: true },
+        rounds: { default: 3, number: true }, out: {},
+    }, usage);
+    const named = (text) => {
+        const k = text.indexOf('=');
+        if (k < 1) usage(`expected NAME=URL, got ${text}`);
+        return { name: text.slice(0, k), url: text.slice(k + 1) };
+    };
     if (!(args.mode in MODE_FLAGS)) usage(`--mode must be one of ${Object.keys(MODE_FLAGS).join(', ')}`);
     if (!args.a || !args.b) usage('--a and --b are required');
+    args.a = named(args.a);
+    args.b = named(args.b);
     for (const k of ['followers', 'steps', 'rounds']) {
         if (!(Number.isInteger(args[k]) && args[k] >= 1)) usage(`--${k} must be a positive integer`);
     }

@@ -1,6 +1,7 @@
-// Helpers shared by the browser tests (web/e2e.mjs, web/monkey.mjs): Chromium flag sets, launching a page that
+// Helpers shared by the browser tests and tools (web/*.mjs): command-line options, Chromium flag sets, launching a page that
 // records console and page errors, reading the app's status object, the crash text, and judging screenshots.
 
+import { parseArgs } from 'node:util';
 import { chromium } from 'playwright-core';
 
 export const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
@@ -24,6 +25,28 @@ export const MODE_FLAGS = {
 };
 
 export const VIEWPORT = { width: 1280, height: 800 };
+
+// Command-line options through node's util.parseArgs (strict: an unknown option or a missing value
+// calls `usage` with the parser's message). `spec` maps each long option to its default and
+// whether it is a number; the result has camelCase keys (`--bench-steps` → `benchSteps`), numbers
+// as `Number(text)` (NaN if not one: the caller's checks name it), and `help` for -h/--help.
+export function options(argv, spec, usage) {
+    const parserOptions = { help: { type: 'boolean', short: 'h' } };
+    for (const name of Object.keys(spec)) parserOptions[name] = { type: 'string' };
+    let values;
+    try {
+        ({ values } = parseArgs({ args: argv, options: parserOptions, strict: true, allowPositionals: false }));
+    } catch (e) {
+        usage(e.message);
+    }
+    const out = { help: values.help === true };
+    for (const [name, { default: dflt = null, number = false }] of Object.entries(spec)) {
+        const key = name.replace(/-([a-z])/g, (_, c) => c.toUpperCase());
+        const text = values[name];
+        out[key] = text === undefined ? dflt : number ? Number(text) : text;
+    }
+    return out;
+}
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 

@@ -25,36 +25,16 @@ import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import {
     MODE_FLAGS, sleep, CheckFailed, check, launch, newRecordedPage, readStatus, crashText, waitForStatus,
-    analysePng, looksBlank, fmt,
+    analysePng, looksBlank, fmt, options,
 } from './common.mjs';
 
 function parseArgs(argv) {
-    const args = {
-        url: null, mode: null, out: 'target/e2e', timeoutSecs: 180, nativeDigests: null, digestBin: null, links: null,
-        nativeFigures: null,
-        benchFollowers: 1000, benchSteps: 200, label: null,
-    };
-    for (let i = 0; i < argv.length; i++) {
-        const next = () => {
-            if (i + 1 >= argv.length) usage(`${argv[i]} needs a value`);
-            return argv[++i];
-        };
-        switch (argv[i]) {
-            case '--url': args.url = next(); break;
-            case '--mode': args.mode = next(); break;
-            case '--out': args.out = next(); break;
-            case '--timeout-secs': args.timeoutSecs = Number(next()); break;
-            case '--native-digests': args.nativeDigests = next(); break;
-            case '--digest-bin': args.digestBin = next(); break;
-            case '--links': args.links = next(); break;
-            case '--native-figures': args.nativeFigures = next(); break;
-            case '--bench-followers': args.benchFollowers = Number(next()); break;
-            case '--bench-steps': args.benchSteps = Number(next()); break;
-            case '--label': args.label = next(); break;
-            case '-h': case '--help': usage(null); break;
-            default: usage(`unknown argument ${argv[i]}`);
-        }
-    }
+    const args = options(argv, {
+        url: {}, mode: {}, out: { default: 'target/e2e' }, 'timeout-secs': { default: 180, number: true },
+        'native-digests': {}, 'digest-bin': {}, links: {}, 'native-figures': {},
+        'bench-followers': { default: 1000, number: true }, 'bench-steps': { default: 200, number: true }, label: {},
+    }, usage);
+    if (args.help) usage(null);
     if (!args.url) usage('--url is required');
     if (!(args.mode in MODE_FLAGS)) usage(`--mode must be one of ${Object.keys(MODE_FLAGS).join(', ')}`);
     if (!(args.timeoutSecs > 0)) usage('--timeout-secs must be a positive number');

@@ -15,26 +15,15 @@ import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import {
     MODE_FLAGS, VIEWPORT, sleep, CheckFailed, check, launch, newRecordedPage, readStatus, crashText, waitForStatus,
-    analysePng, looksBlank, fmt,
+    analysePng, looksBlank, fmt, options,
 } from './common.mjs';
 
 function parseArgs(argv) {
-    const args = { url: null, mode: null, out: 'target/e2e', seed: null, secs: 120 };
-    for (let i = 0; i < argv.length; i++) {
-        const next = () => {
-            if (i + 1 >= argv.length) usage(`${argv[i]} needs a value`);
-            return argv[++i];
-        };
-        switch (argv[i]) {
-            case '--url': args.url = next(); break;
-            case '--mode': args.mode = next(); break;
-            case '--out': args.out = next(); break;
-            case '--seed': args.seed = Number(next()); break;
-            case '--monkey-secs': args.secs = Number(next()); break;
-            case '-h': case '--help': usage(null); break;
-            default: usage(`unknown argument ${argv[i]}`);
-        }
-    }
+    const args = options(argv, {
+        url: {}, mode: {}, out: { default: 'target/e2e' }, seed: { number: true }, 'monkey-secs': { default: 120, number: true },
+    }, usage);
+    if (args.help) usage(null);
+    args.secs = args.monkeySecs;
     if (!args.url) usage('--url is required');
     if (!(args.mode in MODE_FLAGS)) usage(`--mode must be one of ${Object.keys(MODE_FLAGS).join(', ')}`);
     if (!(args.secs > 0)) usage('--monkey-secs must be a positive number');
