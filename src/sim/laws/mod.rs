@@ -628,6 +628,14 @@ pub mod gains {
         pub fn as_slice(&self) -> &[f64] {
             &self.d[..self.dim]
         }
+
+        /// The smallest entry (its λ_min; +∞ for m = 0).
+        pub fn min(&self) -> f64 {
+            self.as_slice()
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        }
     }
 
     /// Whether a row-major m×m matrix has only zeros off the diagonal.

@@ -370,12 +370,7 @@ impl ControlLaw for PaperLaw {
     fn guarantee(&self) -> Guarantee {
         let m = self.ks_plus_identity.dim();
         let k_min = gains::min_symmetric_eigenvalue(&self.k_s(), m);
-        let chi_min = self
-            .chi
-            .as_slice()
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
+        let chi_min = self.chi.min();
         let half = |name: &str, v: f64| Condition {
             name: format!("(17) {name} > ½"),
             holds: Some(v > 0.5),

@@ -163,12 +163,7 @@ impl ControlLaw for SlidingModeLaw {
     fn guarantee(&self) -> Guarantee {
         let m = self.k_s.dim();
         let k_min = gains::min_symmetric_eigenvalue(&self.k_s.row_major(), m);
-        let beta_min = self
-            .beta
-            .as_slice()
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
+        let beta_min = self.beta.min();
         Guarantee {
             law: "sliding_mode",
             summary: "Classical sliding mode on e2: reaches e2 = 0 (and so the hull) if β exceeds the bound of the disturbance and model terms seen through the network, which the scenario does not give. Discontinuous: under a fixed step it chatters at the step rate.".into(),
