@@ -40,6 +40,71 @@ fn main() {
         .unwrap_or(1)
         .max(1);
 
+    // `--no-paper` skips the paper rows (for profiling the scaling rows alone).
+    if !args.iter().any(|a| a == "--no-paper") {
+        paper_rows(quick);
+    }
+    let threads = rayon::current_num_threads();
+    println!(
+        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms, 1 thread vs {threads}, best of {repeat}\n"
+    );
+    println!(
+        "| model | followers | edges | steps | threads | wall [s] | ns per follower-step | follower-steps/s | real-time factor | speed-up vs 1 thread |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let mut sizes = vec![10usize, 100, 1_000, 5_000, 10_000, 100_000];
+    sizes.retain(|&n| n <= max_n && n >= min_n);
+    for model in [SwarmModel::DoubleIntegrator, SwarmModel::Auv] {
+        let name = match model {
+            SwarmModel::DoubleIntegrator => "point",
+            SwarmModel::TwoLinkArm => "arm",
+            SwarmModel::Auv => "auv",
+        };
+        if only_model.is_some_and(|m| m != name) {
+            continue;
+        }
+        for &n in &sizes {
+            let s = presets::swarm(n, model, 7);
+            let budget = if quick { 2e5 } else { 2e6 };
+            let steps = ((budget / n as f64) as u64).clamp(20, 20_000);
+            let mut one_thread = None;
+            for pool_threads in [1, threads] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(pool_threads)
+                    .build()
+                    .expect("thread pool");
+                let mut sim = Simulation::new(&s).expect("swarm preset is valid");
+                let mut wall = f64::INFINITY;
+                for _ in 0..repeat {
+                    sim = Simulation::new(&s).expect("swarm preset is valid");
+                    wall = wall.min(pool.install(|| {
+                        time(|| {
+                            for _ in 0..steps {
+                                sim.step().expect("swarm does not diverge");
+                            }
+                        })
+                    }));
+                }
+                let per = wall * 1e9 / (steps as f64 * n as f64);
+                let rtf = steps as f64 * s.integration.dt_secs / wall;
+                let base = *one_thread.get_or_insert(wall);
+                println!(
+                    "| {model:?} | {n} | {} | {steps} | {pool_threads} | {wall:.3} | {per:.0} | {:.2e} | {rtf:.2}× | {:.2}× |",
+                    sim.topology().num_edges(),
+                    1e9 / per,
+                    base / wall
+                );
+                if threads == 1 {
+                    break;
+                }
+            }
+        }
+    }
+}
+
+/// The paper preset: stepping alone, through delayed and lossy channels, as a `Run`, and the CLI
+/// as a whole process.
+fn paper_rows(quick: bool) {
     println!("## Paper preset, t_end = 60 s, dt = 1 ms (60,000 RK4 steps, 5 AUVs)\n");
     println!("| what | wall [s] (best of 3) | real-time factor | vs 0.15 s target |");
     println!("|---|---|---|---|");
@@ -119,61 +184,4 @@ fn main() {
         60.0 / process,
         process / 0.12
     );
-
-    let threads = rayon::current_num_threads();
-    println!(
-        "\n## Scaling: sparse random connected graphs (ring lattice ±2 + n/10 chords), dt = 1 ms, 1 thread vs {threads}, best of {repeat}\n"
-    );
-    println!(
-        "| model | followers | edges | steps | threads | wall [s] | ns per follower-step | follower-steps/s | real-time factor | speed-up vs 1 thread |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
-    let mut sizes = vec![10usize, 100, 1_000, 5_000, 10_000, 100_000];
-    sizes.retain(|&n| n <= max_n && n >= min_n);
-    for model in [SwarmModel::DoubleIntegrator, SwarmModel::Auv] {
-        let name = match model {
-            SwarmModel::DoubleIntegrator => "point",
-            SwarmModel::TwoLinkArm => "arm",
-            SwarmModel::Auv => "auv",
-        };
-        if only_model.is_some_and(|m| m != name) {
-            continue;
-        }
-        for &n in &sizes {
-            let s = presets::swarm(n, model, 7);
-            let budget = if quick { 2e5 } else { 2e6 };
-            let steps = ((budget / n as f64) as u64).clamp(20, 20_000);
-            let mut one_thread = None;
-            for pool_threads in [1, threads] {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(pool_threads)
-                    .build()
-                    .expect("thread pool");
-                let mut sim = Simulation::new(&s).expect("swarm preset is valid");
-                let mut wall = f64::INFINITY;
-                for _ in 0..repeat {
-                    sim = Simulation::new(&s).expect("swarm preset is valid");
-                    wall = wall.min(pool.install(|| {
-                        time(|| {
-                            for _ in 0..steps {
-                                sim.step().expect("swarm does not diverge");
-                            }
-                        })
-                    }));
-                }
-                let per = wall * 1e9 / (steps as f64 * n as f64);
-                let rtf = steps as f64 * s.integration.dt_secs / wall;
-                let base = *one_thread.get_or_insert(wall);
-                println!(
-                    "| {model:?} | {n} | {} | {steps} | {pool_threads} | {wall:.3} | {per:.0} | {:.2e} | {rtf:.2}× | {:.2}× |",
-                    sim.topology().num_edges(),
-                    1e9 / per,
-                    base / wall
-                );
-                if threads == 1 {
-                    break;
-                }
-            }
-        }
-    }
 }

@@ -15,6 +15,7 @@ pub mod disturbance;
 pub mod graph;
 pub mod hull;
 pub mod integrator;
+pub mod lanes;
 pub mod laws;
 pub mod layout;
 pub mod leaders;

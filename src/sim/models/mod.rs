@@ -9,10 +9,11 @@ pub mod auv;
 pub mod double_integrator;
 pub mod two_link;
 
-pub use auv::{Auv, AuvParams};
+pub use auv::{Auv, AuvLanes, AuvParams};
 pub use double_integrator::DoubleIntegrator;
 pub use two_link::{TwoLinkArm, TwoLinkParams};
 
+use crate::sim::lanes::LANES;
 use nalgebra::{DMatrix, DVector};
 
 /// Largest configuration dimension any model has (the AUV's six degrees of freedom).
@@ -214,6 +215,43 @@ impl Model {
             Self::DoubleIntegrator(_) => "double integrator",
             Self::TwoLinkArm(_) => "two-link arm",
             Self::Auv(_) => "REMUS 100 AUV",
+        }
+    }
+}
+
+/// [`LANES`] followers' plants evaluated together, one per lane, with each follower's scalar bits.
+/// A model without a batched form simply has no arm here: its followers are evaluated one by one.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelLanes {
+    /// Four of Fossen's REMUS vehicles in still water.
+    Auv(Box<AuvLanes>),
+}
+
+impl ModelLanes {
+    /// The batch of `models` (exactly [`LANES`] of them), if their kind has a batched form.
+    pub fn of(models: &[Model]) -> Option<Self> {
+        match models {
+            [Model::Auv(a), Model::Auv(b), Model::Auv(c), Model::Auv(d)] => {
+                Auv::lanes([a, b, c, d]).map(|l| Self::Auv(Box::new(l)))
+            }
+            _ => None,
+        }
+    }
+
+    /// `q̈` of the batch's followers (slices of `LANES · m` numbers, follower by follower).
+    /// `false`, with `qdd` untouched, when some follower must be evaluated alone (for instance to
+    /// report its error).
+    #[inline]
+    pub fn accelerations(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        laws: &[DisturbanceLaw; LANES],
+        qdd: &mut [f64],
+    ) -> bool {
+        match self {
+            Self::Auv(l) => l.accelerations(q, qd, tau, laws, qdd),
         }
     }
 }

@@ -1,11 +1,14 @@
 //! The closed loop as an ODE: leaders in closed form, the controller's two rounds, the plants.
 
 use super::{Failure, FailureKind, Scratch, System};
+use crate::sim::actuator::Actuator;
 use crate::sim::controller::{self, InputsMut, MessagesMut, NetworkState, Round1};
+use crate::sim::current::CurrentSpec;
 use crate::sim::disturbance::Disturbance;
 use crate::sim::integrator::OdeSystem;
+use crate::sim::lanes::{LANES, batches_pay};
 use crate::sim::leaders::SinCosCache;
-use crate::sim::models::{DisturbanceLaw, MAX_DIM};
+use crate::sim::models::{DisturbanceLaw, MAX_DIM, Model, ModelLanes};
 use crate::sim::network::{Live, NetState, Stage};
 use crate::sim::parallel::{Slots, over_followers, parallel};
 use std::ops::Range;
@@ -173,6 +176,30 @@ struct Actuation<'a> {
     state_dot: &'a mut [f64],
 }
 
+/// The batches of [`LANES`] followers whose plants are evaluated together: followers `4k … 4k + 3`
+/// when their models have a batched form and none has an actuator or a current (none at all
+/// where batches do not pay, see [`batches_pay`]).
+pub(super) fn batches(
+    models: &[Model],
+    actuators: &[Option<Actuator>],
+    currents: &[Option<CurrentSpec>],
+) -> Vec<Option<ModelLanes>> {
+    if !batches_pay() {
+        return Vec::new();
+    }
+    models
+        .chunks_exact(LANES)
+        .enumerate()
+        .map(|(k, batch)| {
+            let plain = (LANES * k..LANES * (k + 1)).all(|i| {
+                matches!(actuators.get(i), None | Some(None))
+                    && matches!(currents.get(i), None | Some(None))
+            });
+            plain.then(|| ModelLanes::of(batch)).flatten()
+        })
+        .collect()
+}
+
 /// q̈ of the followers in `range` from their τ (`tau`, `qdd`: just those followers, range.len()·m).
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -185,51 +212,107 @@ fn plants(
     range: Range<usize>,
     tau: &[f64],
     qdd: &mut [f64],
-    acts: Actuation<'_>,
+    mut acts: Actuation<'_>,
 ) -> Result<(), Failure> {
     let m = sys.dim;
     let i0 = range.start;
     let a0 = sys.layout.a_offsets().get(i0).copied().unwrap_or(0);
     let mut applied = [0.0; MAX_DIM];
-    for i in range {
-        let (Some(model), Some(q), Some(qd)) = (
-            sys.models.get(i),
-            state.q.get(i * m..(i + 1) * m),
-            state.qd.get(i * m..(i + 1) * m),
-        ) else {
-            break;
-        };
-        let local = (i - i0) * m..(i - i0 + 1) * m;
-        let (Some(tau), Some(qdd)) = (tau.get(local.clone()), qdd.get_mut(local)) else {
-            break;
-        };
-        // The actuator (if any) turns the law's command into the delivered τ and its lag's ż.
-        let tau = match sys.actuators.get(i) {
-            Some(Some(act)) => {
-                let (r, applied) = (sys.layout.a_of(i), &mut applied[..m]);
-                let local = r.start - a0..r.end - a0;
-                let state = acts.state.get(r).unwrap_or(&[]);
-                let mut none = [0.0; 0];
-                let state_dot = match acts.state_dot.get_mut(local) {
-                    Some(s) => s,
-                    None => &mut none[..],
-                };
-                act.apply(tau, state, applied, state_dot);
-                &*applied
+    let mut i = range.start;
+    while i < range.end {
+        if i.is_multiple_of(LANES)
+            && i + LANES <= range.end
+            && let Some(Some(batch)) = sys.lanes.get(i / LANES)
+        {
+            let (all, local) = (i * m..(i + LANES) * m, (i - i0) * m..(i - i0 + LANES) * m);
+            let laws = std::array::from_fn(|l| dist.for_follower(stage, i + l));
+            if let (Some(q), Some(qd), Some(tau), Some(qdd)) = (
+                state.q.get(all.clone()),
+                state.qd.get(all),
+                tau.get(local.clone()),
+                qdd.get_mut(local),
+            ) && batch.accelerations(q, qd, tau, &laws, qdd)
+            {
+                i += LANES;
+                continue;
             }
-            _ => tau,
-        };
-        let mut law = dist.for_follower(stage, i);
-        if let Some(Some(current)) = sys.currents.get(i) {
-            law.current = Some(current.at(t));
         }
-        model
-            .acceleration(q, qd, tau, &law, qdd)
-            .map_err(|source| Failure {
-                t_secs: t,
-                follower: i,
-                kind: FailureKind::Model(source),
-            })?;
+        for i in i..(i + LANES - i % LANES).min(range.end) {
+            plant(
+                sys,
+                dist,
+                stage,
+                t,
+                state,
+                i,
+                i0,
+                a0,
+                tau,
+                qdd,
+                &mut acts,
+                &mut applied,
+            )?;
+        }
+        i += LANES - i % LANES;
     }
     Ok(())
+}
+
+/// q̈ of follower `i` alone (`tau`, `qdd`: the range's, which starts at follower `i0`, whose
+/// actuator states start at `a0`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn plant(
+    sys: &System,
+    dist: &Disturbance,
+    stage: &DisturbanceLaw,
+    t: f64,
+    state: &NetworkState<'_>,
+    i: usize,
+    i0: usize,
+    a0: usize,
+    tau: &[f64],
+    qdd: &mut [f64],
+    acts: &mut Actuation<'_>,
+    applied: &mut [f64; MAX_DIM],
+) -> Result<(), Failure> {
+    let m = sys.dim;
+    let (Some(model), Some(q), Some(qd)) = (
+        sys.models.get(i),
+        state.q.get(i * m..(i + 1) * m),
+        state.qd.get(i * m..(i + 1) * m),
+    ) else {
+        return Ok(());
+    };
+    let local = (i - i0) * m..(i - i0 + 1) * m;
+    let (Some(tau), Some(qdd)) = (tau.get(local.clone()), qdd.get_mut(local)) else {
+        return Ok(());
+    };
+    // The actuator (if any) turns the law's command into the delivered τ and its lag's ż.
+    let tau = match sys.actuators.get(i) {
+        Some(Some(act)) => {
+            let (r, applied) = (sys.layout.a_of(i), &mut applied[..m]);
+            let local = r.start - a0..r.end - a0;
+            let state = acts.state.get(r).unwrap_or(&[]);
+            let mut none = [0.0; 0];
+            let state_dot = match acts.state_dot.get_mut(local) {
+                Some(s) => s,
+                None => &mut none[..],
+            };
+            act.apply(tau, state, applied, state_dot);
+            &*applied
+        }
+        _ => tau,
+    };
+    let mut law = dist.for_follower(stage, i);
+    if let Some(Some(current)) = sys.currents.get(i) {
+        law.current = Some(current.at(t));
+    }
+    model
+        .acceleration(q, qd, tau, &law, qdd)
+        .map_err(|source| Failure {
+            t_secs: t,
+            follower: i,
+            kind: FailureKind::Model(source),
+        })
 }

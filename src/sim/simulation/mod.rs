@@ -20,7 +20,7 @@ use super::integrator::Rk4;
 use super::laws::{Law, LawSpec};
 use super::layout::StateLayout;
 use super::leaders::LeaderTrajectory;
-use super::models::{Guard, MAX_DIM, Model, ModelError};
+use super::models::{Guard, MAX_DIM, Model, ModelError, ModelLanes};
 use super::network::schedule::Schedule;
 use super::network::{Channels, Live, NetState, NetworkSpec, Received, Stage};
 use super::scenario::{EdgeSpec, GainOverride, Scenario};
@@ -110,6 +110,9 @@ struct System {
     currents: Vec<Option<CurrentSpec>>,
     /// Each follower's actuator between law and plant (`None`: τ = τ_cmd).
     actuators: Vec<Option<Actuator>>,
+    /// Followers `4k … 4k + 3` evaluated together (`Some`), when their models batch and none of
+    /// them has an actuator or a current.
+    lanes: Vec<Option<ModelLanes>>,
 }
 
 /// Per-evaluation buffers.
@@ -192,6 +195,7 @@ impl Simulation {
             m,
             controller::message_stride(&c.laws, m),
         );
+        let lanes = closed_loop::batches(&c.models, &c.actuators, &c.currents);
         let sys = System {
             dim: m,
             models: c.models,
@@ -204,6 +208,7 @@ impl Simulation {
             seed: scenario.seed,
             laws: c.laws,
             layout,
+            lanes,
             currents: c.currents,
             actuators: c.actuators,
         };

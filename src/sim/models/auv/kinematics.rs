@@ -2,8 +2,9 @@
 //! computed once per evaluation, and the products with `J`, `Jᵀ`, `J⁻¹` and `J̇` that the dynamics need.
 
 use super::PITCH_COS_MIN;
+use crate::sim::lanes::Real;
 use crate::sim::models::ModelError;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3};
 
 /// `S(a)` with `S(a) b = a × b`.
 pub(super) fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
@@ -11,7 +12,7 @@ pub(super) fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 #[inline(always)]
-pub(super) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+pub(super) fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -19,32 +20,59 @@ pub(super) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// The sines and cosines of one attitude, computed once, and the pieces of `J(η)` built from them.
+/// The sines and cosines of one attitude (or of one per lane), computed once, and the pieces of
+/// `J(η)` built from them.
 #[derive(Clone, Copy)]
-pub(super) struct Attitude {
-    pub(super) sphi: f64,
-    pub(super) cphi: f64,
-    pub(super) sth: f64,
-    pub(super) cth: f64,
-    pub(super) tth: f64,
+pub(super) struct Attitude<S = f64> {
+    pub(super) sphi: S,
+    pub(super) cphi: S,
+    pub(super) sth: S,
+    pub(super) cth: S,
+    pub(super) tth: S,
     /// `1 / cos θ`.
-    pub(super) inv_cth: f64,
+    pub(super) inv_cth: S,
     /// `R_zyx(φ, θ, ψ)`, body to world, row-major.
-    pub(super) r: [[f64; 3]; 3],
+    pub(super) r: [[S; 3]; 3],
 }
 
-impl Attitude {
+/// `(sin, cos)` of roll, pitch and yaw.
+#[derive(Clone, Copy)]
+pub(super) struct Trig<S> {
+    pub(super) phi: (S, S),
+    pub(super) theta: (S, S),
+    pub(super) psi: (S, S),
+}
+
+impl<S: Real> Trig<S> {
+    /// `None` when `|cos θ|` is below [`PITCH_COS_MIN`] (in some lane).
     #[inline(always)]
-    pub(super) fn new(q: &[f64]) -> Result<Self, ModelError> {
-        let (sphi, cphi) = libm::sincos(q[3]);
-        let (sth, cth) = libm::sincos(q[4]);
+    pub(super) fn of(q: &[S]) -> Option<Self> {
+        let phi = q[3].sincos();
+        let theta = q[4].sincos();
         // NaN passes this test on purpose: a non-finite state is the integrator's to report, not a singularity.
-        if cth.abs() < PITCH_COS_MIN {
-            return Err(ModelError::PitchSingularity {
-                pitch_deg: q[4].to_degrees(),
-            });
+        if theta.1.any_abs_below(PITCH_COS_MIN) {
+            return None;
         }
-        let (spsi, cpsi) = libm::sincos(q[5]);
+        let psi = q[5].sincos();
+        Some(Self { phi, theta, psi })
+    }
+}
+
+impl<S: Real> Attitude<S> {
+    /// `None` when `|cos θ|` is below [`PITCH_COS_MIN`] (in some lane).
+    #[inline(always)]
+    pub(super) fn of(q: &[S]) -> Option<Self> {
+        Some(Self::from_trig(Trig::of(q)?))
+    }
+
+    /// The attitude from its angles' sines and cosines.
+    #[inline(always)]
+    pub(super) fn from_trig(trig: Trig<S>) -> Self {
+        let Trig {
+            phi: (sphi, cphi),
+            theta: (sth, cth),
+            psi: (spsi, cpsi),
+        } = trig;
         let r = [
             [
                 cpsi * cth,
@@ -58,19 +86,19 @@ impl Attitude {
             ],
             [-sth, cth * sphi, cth * cphi],
         ];
-        Ok(Self {
+        Self {
             sphi,
             cphi,
             sth,
             cth,
             tth: sth / cth,
-            inv_cth: 1.0 / cth,
+            inv_cth: S::splat(1.0) / cth,
             r,
-        })
+        }
     }
 
     #[inline(always)]
-    pub(super) fn r_mul(&self, v: [f64; 3]) -> [f64; 3] {
+    pub(super) fn r_mul(&self, v: [S; 3]) -> [S; 3] {
         let r = &self.r;
         [
             r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
@@ -80,7 +108,7 @@ impl Attitude {
     }
 
     #[inline(always)]
-    pub(super) fn rt_mul(&self, v: [f64; 3]) -> [f64; 3] {
+    pub(super) fn rt_mul(&self, v: [S; 3]) -> [S; 3] {
         let r = &self.r;
         [
             r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
@@ -91,7 +119,7 @@ impl Attitude {
 
     /// `ν = J⁻¹ η̇`, with `T⁻¹ = [[1, 0, −sθ], [0, cφ, cθ sφ], [0, −sφ, cθ cφ]]`.
     #[inline(always)]
-    pub(super) fn body_velocity(&self, qd: &[f64]) -> [f64; 6] {
+    pub(super) fn body_velocity(&self, qd: &[S]) -> [S; 6] {
         let lin = self.rt_mul([qd[0], qd[1], qd[2]]);
         let (phid, thd, psid) = (qd[3], qd[4], qd[5]);
         [
@@ -106,7 +134,7 @@ impl Attitude {
 
     /// `Jᵀ f`, with `Tᵀ = [[1, 0, 0], [sφ tθ, cφ, sφ/cθ], [cφ tθ, −sφ, cφ/cθ]]`.
     #[inline(always)]
-    pub(super) fn jt_mul(&self, f: &[f64; 6]) -> [f64; 6] {
+    pub(super) fn jt_mul(&self, f: &[S; 6]) -> [S; 6] {
         let lin = self.rt_mul([f[0], f[1], f[2]]);
         let (a, b, c) = (f[3], f[4], f[5]);
         let inv_cth = self.inv_cth;
@@ -122,7 +150,7 @@ impl Attitude {
 
     /// `η̈ = J ν̇ + J̇ ν` with `Ṙ = R S(ω)` and `Ṫ` from the Euler rates `φ̇, θ̇` in `qd`.
     #[inline(always)]
-    pub(super) fn eta_ddot(&self, qd: &[f64], nu: &[f64; 6], nud: &Vector6<f64>, qdd: &mut [f64]) {
+    pub(super) fn eta_ddot(&self, qd: &[S], nu: &[S; 6], nud: &[S; 6], qdd: &mut [S]) {
         let v1 = [nu[0], nu[1], nu[2]];
         let w = [nu[3], nu[4], nu[5]];
         let wxv = cross(w, v1);
@@ -140,6 +168,16 @@ impl Attitude {
         qdd[3] = nud[3] + self.tth * t_nud1 + phid * self.tth * a + b_thd;
         qdd[4] = self.cphi * nud[4] - self.sphi * nud[5] - phid * b;
         qdd[5] = inv_cth * t_nud1 + phid * a * inv_cth + self.sth * b_thd;
+    }
+}
+
+impl Attitude<f64> {
+    /// The attitude of `q`, or the pitch singularity.
+    #[inline(always)]
+    pub(super) fn new(q: &[f64]) -> Result<Self, ModelError> {
+        Self::of(q).ok_or_else(|| ModelError::PitchSingularity {
+            pitch_deg: q[4].to_degrees(),
+        })
     }
 
     pub(super) fn r_matrix(&self) -> Matrix3<f64> {

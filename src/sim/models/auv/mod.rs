@@ -10,6 +10,7 @@
 //! `M* = J⁻ᵀ M J⁻¹`, `C* = J⁻ᵀ (C − M J⁻¹ J̇) J⁻¹`, `H* = J⁻ᵀ D(ν) ν`, `G* = J⁻ᵀ g(η)`.
 //! All trigonometry goes through `libm`, so runs are bit-identical on native and wasm.
 
+mod hot;
 mod kinematics;
 mod params;
 #[cfg(test)]
@@ -17,9 +18,14 @@ mod tests;
 #[cfg(test)]
 mod tests_water;
 
+pub use hot::AuvLanes;
 pub use params::AuvParams;
 
-use super::{DisturbanceFrame, DisturbanceLaw, ElTerms, ModelError};
+#[cfg(test)]
+use super::DisturbanceFrame;
+use super::{DisturbanceLaw, ElTerms, ModelError};
+use crate::sim::lanes::{LANES, mat6_mul};
+use hot::{Disturbance, Hot};
 use kinematics::{Attitude, cross, skew};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
@@ -58,19 +64,14 @@ pub struct Auv {
     body: Box<BodyMatrices>,
 }
 
-/// The constant body-frame matrices of one vehicle. `repr(C)` with the hot loop's fields first
-/// (`M⁻¹`, `I_o`, `g(η)`'s constants, the form of `C_A`): one contiguous block per vehicle, not lines
+/// The constant body-frame matrices of one vehicle. `repr(C)` with the hot loop's constants first
+/// (`M⁻¹`, `I_o`, the parameters of `C`, `D` and `g(η)`): one contiguous block per vehicle, not lines
 /// scattered over 1.5 kB, which counted at thousands of vehicles (`cargo bench --bench sim`).
 #[derive(Clone, Debug, PartialEq)]
 #[repr(C)]
 struct BodyMatrices {
-    /// `M⁻¹`, from the Cholesky factor of `M`.
-    m_inv: Matrix6<f64>,
-    /// Lower-right block of `M_RB`: `I_g − m S(r_g)²`.
-    i_o: [[f64; 3]; 3],
-    /// `(W − B, W r_g − B r_b)` when the vehicle is not neutrally buoyant about its origin; `None`: Fossen's
-    /// REMUS (W = B, CB at the origin), whose `g(η)` keeps its own evaluation order (golden digests).
-    restoring: Option<(f64, [f64; 3])>,
+    /// What one evaluation reads.
+    hot: Hot<f64>,
     /// How `C_A` is formed.
     added: AddedMass,
     /// `M_RB` about the centre of buoyancy.
@@ -154,18 +155,26 @@ impl Auv {
         if !m_inv.iter().all(|v| v.is_finite()) {
             return Err(ModelError::SingularInertia);
         }
-        let i_o = [0, 1, 2].map(|i| [0, 1, 2].map(|j| m_rb[(3 + i, 3 + j)]));
+        let hot = Hot {
+            m_inv: std::array::from_fn(|j| std::array::from_fn(|i| m_inv[(i, j)])),
+            i_o: [0, 1, 2].map(|i| [0, 1, 2].map(|j| m_rb[(3 + i, 3 + j)])),
+            mass: params.mass,
+            rg: [params.xg, params.yg, params.zg],
+            added: params.added_mass,
+            linear_damping: params.linear_damping,
+            quadratic_drag: params.quadratic_drag,
+            weight: params.mass * params.gravity,
+            restoring,
+        };
         let m_a = params.added_mass_matrix();
         Ok(Self {
             params,
             body: Box::new(BodyMatrices {
+                hot,
+                added,
                 m_rb,
                 m,
-                m_inv,
-                i_o,
                 m_a,
-                added,
-                restoring,
             }),
         })
     }
@@ -185,91 +194,12 @@ impl Auv {
         Ok(Attitude::new(q)?.body_velocity(qd))
     }
 
-    /// `(C_RB(ν) ν)` as its linear and angular halves, by cross products.
-    #[inline(always)]
-    fn rigid_coriolis_times_nu(&self, nu: &[f64; 6]) -> ([f64; 3], [f64; 3]) {
-        let m = self.params.mass;
-        let rg = [self.params.xg, self.params.yg, self.params.zg];
-        let v1 = [nu[0], nu[1], nu[2]];
-        let w = [nu[3], nu[4], nu[5]];
-        // a = M11 ν1 + M12 ν2, b = M21 ν1 + M22 ν2 of M_RB.
-        let wxr = cross(w, rg);
-        let a = [
-            m * (v1[0] + wxr[0]),
-            m * (v1[1] + wxr[1]),
-            m * (v1[2] + wxr[2]),
-        ];
-        let rxv = cross(rg, v1);
-        let io = &self.body.i_o;
-        // Written out rather than `[0, 1, 2].map(..)`: array `map` is not always inlined, and this
-        // runs four times per follower per step.
-        let b_row = |i: usize| m * rxv[i] + io[i][0] * w[0] + io[i][1] * w[1] + io[i][2] * w[2];
-        let b = [b_row(0), b_row(1), b_row(2)];
-        let top = cross(w, a);
-        let v1xa = cross(v1, a);
-        let wxb = cross(w, b);
-        (top, [v1xa[0] + wxb[0], v1xa[1] + wxb[1], v1xa[2] + wxb[2]])
-    }
-
-    /// `C(ν) ν` without forming `C` for Fossen's REMUS: rigid body by cross products, diagonal added mass
-    /// with the Munk moments zeroed (the same sums in the same order as before `C_A` had other forms).
-    #[inline(always)]
-    fn coriolis_times_nu(&self, nu: &[f64; 6]) -> [f64; 6] {
-        let (top, bot) = self.rigid_coriolis_times_nu(nu);
-        let ad = &self.params.added_mass;
-        let [_, v, ww, p, q, r] = *nu;
-        // C_A ν of a diagonal M_A once the Munk entries are zeroed (row 0 vanishes entirely).
-        [
-            top[0],
-            top[1] - ad[2] * ww * p,
-            top[2] + ad[1] * v * p,
-            bot[0] + (ad[2] - ad[1]) * v * ww + (ad[5] - ad[4]) * q * r,
-            bot[1] + (ad[3] - ad[5]) * p * r,
-            bot[2] + (ad[4] - ad[3]) * p * q,
-        ]
-    }
-
     /// `C_A(ν_r) ν_r` for any `M_A`, with or without the Munk entries.
     fn added_coriolis_times(&self, nu_r: &[f64; 6]) -> [f64; 6] {
         let munk = matches!(self.body.added, AddedMass::Full { munk: true, .. });
         let c_a = added_coriolis_matrix(&self.body.m_a, nu_r, munk);
         let out = c_a * Vector6::from(*nu_r);
         [out[0], out[1], out[2], out[3], out[4], out[5]]
-    }
-
-    /// `D ν + diag(c_k |ν_k|) ν`.
-    #[inline(always)]
-    fn damping(&self, nu: &[f64; 6]) -> [f64; 6] {
-        let lin = &self.params.linear_damping;
-        let quad = &self.params.quadratic_drag;
-        let d = |k: usize| (lin[k] + quad[k] * nu[k].abs()) * nu[k];
-        [d(0), d(1), d(2), d(3), d(4), d(5)]
-    }
-
-    /// `g(η)`, Fossen's eq. (4.6); for W = B and the centre of buoyancy at the origin only the CG moment remains.
-    #[inline(always)]
-    fn restoring(&self, att: &Attitude) -> [f64; 6] {
-        let (cc, cs) = (att.cth * att.cphi, att.cth * att.sphi);
-        if let Some((w_minus_b, [mx, my, mz])) = self.body.restoring {
-            return [
-                w_minus_b * att.sth,
-                -w_minus_b * cs,
-                -w_minus_b * cc,
-                -my * cc + mz * cs,
-                mz * att.sth + mx * cc,
-                -mx * cs - my * att.sth,
-            ];
-        }
-        let w = self.params.mass * self.params.gravity;
-        let (xg, yg, zg) = (self.params.xg, self.params.yg, self.params.zg);
-        [
-            0.0,
-            0.0,
-            0.0,
-            w * (-yg * cc + zg * cs),
-            w * (zg * att.sth + xg * cc),
-            w * (-xg * cs - yg * att.sth),
-        ]
     }
 
     /// `C(ν) = C_RB(ν) + C_A(ν)` by Fossen's skew-symmetric formula, Munk entries of `C_A` zeroed unless
@@ -293,73 +223,70 @@ impl Auv {
         qdd: &mut [f64],
     ) -> Result<(), ModelError> {
         let att = Attitude::new(q)?;
-        let nu = att.body_velocity(qd);
-        let tau_b = match dist.frame {
-            DisturbanceFrame::Configuration => {
-                let mut t = [0.0; 6];
-                for (k, t) in t.iter_mut().enumerate() {
-                    *t = tau[k] - (dist.velocity_gain[k] * qd[k] + dist.offset[k]);
-                }
-                att.jt_mul(&t)
-            }
-            DisturbanceFrame::Body => {
-                let mut t = att.jt_mul(&[tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]]);
-                for (k, t) in t.iter_mut().enumerate() {
-                    *t -= dist.velocity_gain[k] * nu[k] + dist.offset[k];
-                }
-                t
-            }
-        };
-        let g = self.restoring(&att);
-        let rhs = match (&dist.current, &self.body.added) {
+        let hot = &self.body.hot;
+        let law = Disturbance::of(dist);
+        let current = match (&dist.current, &self.body.added) {
             (None, AddedMass::DiagonalNoMunk) => {
-                let c = self.coriolis_times_nu(&nu);
-                let h = self.damping(&nu);
-                Vector6::from_fn(|k, _| tau_b[k] - c[k] - h[k] - g[k])
+                hot.still_water(&att, qd, tau, &law, qdd);
+                return Ok(());
             }
-            (current, _) => {
-                // M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g = τ with ν_r = ν − ν_c,
-                // ν_c = [Rᵀ V_c, 0] and ν̇_c = [Rᵀ V̇_c − ω × Rᵀ V_c, 0] (Fossen 2021, §10.3; no
-                // irrotational-current shortcut, since this C_RB depends on the linear velocity).
-                let (nu_r, nud_c) = match current {
-                    Some(cur) => {
-                        let vc_b = att.rt_mul(cur.velocity_earth);
-                        let rate_b = att.rt_mul(cur.rate_earth);
-                        let wxv = cross([nu[3], nu[4], nu[5]], vc_b);
-                        (
-                            [
-                                nu[0] - vc_b[0],
-                                nu[1] - vc_b[1],
-                                nu[2] - vc_b[2],
-                                nu[3],
-                                nu[4],
-                                nu[5],
-                            ],
-                            Vector6::new(
-                                rate_b[0] - wxv[0],
-                                rate_b[1] - wxv[1],
-                                rate_b[2] - wxv[2],
-                                0.0,
-                                0.0,
-                                0.0,
-                            ),
-                        )
-                    }
-                    None => (nu, Vector6::zeros()),
-                };
-                let (top, bot) = self.rigid_coriolis_times_nu(&nu);
-                let c_a = self.added_coriolis_times(&nu_r);
-                let h = self.damping(&nu_r);
-                let inertial = self.body.m_a * nud_c;
-                Vector6::from_fn(|k, _| {
-                    let c_rb = if k < 3 { top[k] } else { bot[k - 3] };
-                    tau_b[k] - c_rb - c_a[k] - h[k] - g[k] + inertial[k]
-                })
-            }
+            (current, _) => current,
         };
-        let nud = self.body.m_inv * rhs;
+        let nu = att.body_velocity(qd);
+        let tau_b = Hot::body_force(&att, qd, &nu, tau, &law);
+        let g = hot.restoring(&att);
+        // M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g = τ with ν_r = ν − ν_c,
+        // ν_c = [Rᵀ V_c, 0] and ν̇_c = [Rᵀ V̇_c − ω × Rᵀ V_c, 0] (Fossen 2021, §10.3; no
+        // irrotational-current shortcut, since this C_RB depends on the linear velocity).
+        let (nu_r, nud_c) = match current {
+            Some(cur) => {
+                let vc_b = att.rt_mul(cur.velocity_earth);
+                let rate_b = att.rt_mul(cur.rate_earth);
+                let wxv = cross([nu[3], nu[4], nu[5]], vc_b);
+                (
+                    [
+                        nu[0] - vc_b[0],
+                        nu[1] - vc_b[1],
+                        nu[2] - vc_b[2],
+                        nu[3],
+                        nu[4],
+                        nu[5],
+                    ],
+                    Vector6::new(
+                        rate_b[0] - wxv[0],
+                        rate_b[1] - wxv[1],
+                        rate_b[2] - wxv[2],
+                        0.0,
+                        0.0,
+                        0.0,
+                    ),
+                )
+            }
+            None => (nu, Vector6::zeros()),
+        };
+        let (top, bot) = hot.rigid_coriolis_times_nu(&nu);
+        let c_a = self.added_coriolis_times(&nu_r);
+        let h = hot.damping(&nu_r);
+        let inertial = self.body.m_a * nud_c;
+        let rhs: [f64; 6] = std::array::from_fn(|k| {
+            let c_rb = if k < 3 { top[k] } else { bot[k - 3] };
+            tau_b[k] - c_rb - c_a[k] - h[k] - g[k] + inertial[k]
+        });
+        let nud = mat6_mul(&hot.m_inv, &rhs);
         att.eta_ddot(qd, &nu, &nud, qdd);
         Ok(())
+    }
+
+    /// Four vehicles evaluated together, one per lane, when they are all Fossen's REMUS form
+    /// (diagonal `M_A`, no Munk moments) with the same form of `g(η)`.
+    pub fn lanes(vehicles: [&Self; LANES]) -> Option<AuvLanes> {
+        if vehicles
+            .iter()
+            .any(|v| !matches!(v.body.added, AddedMass::DiagonalNoMunk))
+        {
+            return None;
+        }
+        AuvLanes::new(vehicles.map(|v| &v.body.hot))
     }
 
     /// `M*, C*, H*, G*` of eq. (1) in `q = η`, in still water (a current is no part of the EL form): `M* = J⁻ᵀ M J⁻¹`, `C* = J⁻ᵀ (C(ν) − M J⁻¹ J̇) J⁻¹`,
@@ -384,8 +311,8 @@ impl Auv {
         let j_inv_t = j_inv.transpose();
         let m_star = j_inv_t * self.body.m * j_inv;
         let c_star = j_inv_t * (self.coriolis_matrix(&nu) - self.body.m * j_inv * j_dot) * j_inv;
-        let h_star = j_inv_t * Vector6::from(self.damping(&nu));
-        let g_star = j_inv_t * Vector6::from(self.restoring(&att));
+        let h_star = j_inv_t * Vector6::from(self.body.hot.damping(&nu));
+        let g_star = j_inv_t * Vector6::from(self.body.hot.restoring(&att));
         Ok(ElTerms {
             m: DMatrix::from_column_slice(6, 6, m_star.as_slice()),
             c: DMatrix::from_column_slice(6, 6, c_star.as_slice()),

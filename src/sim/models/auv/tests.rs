@@ -283,7 +283,7 @@ proptest! {
             prop_assert_eq!(c_a[(i, j)], 0.0);
         }
         let slow = c * Vector6::from(nu);
-        let fast = Vector6::from(auv.coriolis_times_nu(&nu));
+        let fast = Vector6::from(auv.body.hot.coriolis_times_nu(&nu));
         prop_assert!((slow - fast).norm() <= 1e-12 * (1.0 + slow.norm()), "{slow} vs {fast}");
     }
 }
