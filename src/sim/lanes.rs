@@ -19,8 +19,9 @@ pub const LANES: usize = 4;
 /// Whether evaluating followers in batches runs faster than one at a time on this CPU. Measured
 /// so on x86_64 with AVX2, where the batch's arithmetic is compiled for it (`cargo bench --bench
 /// sim`: 596 → 520 ns per AUV follower-step at N = 1,000). With SSE2 alone the four-lane code
-/// spills registers and ran slower (603 → 737 ns), and wasm was not measured, so there the
-/// followers go one by one. The bits are the same either way.
+/// spills registers and ran slower (603 → 737 ns), and in wasm with SIMD128 it ran as fast as
+/// one by one (860–894 vs 863–875 ns, 1,000 AUVs in headless Chromium, `web/bench-compare.mjs`),
+/// so there the followers go one by one. The bits are the same either way.
 pub fn batches_pay() -> bool {
     #[cfg(target_arch = "x86_64")]
     return std::arch::is_x86_feature_detected!("avx2");
