@@ -35,44 +35,17 @@ pub(super) struct Attitude<S = f64> {
     pub(super) r: [[S; 3]; 3],
 }
 
-/// `(sin, cos)` of roll, pitch and yaw.
-#[derive(Clone, Copy)]
-pub(super) struct Trig<S> {
-    pub(super) phi: (S, S),
-    pub(super) theta: (S, S),
-    pub(super) psi: (S, S),
-}
-
-impl<S: Real> Trig<S> {
-    /// `None` when `|cos θ|` is below [`PITCH_COS_MIN`] (in some lane).
-    #[inline(always)]
-    pub(super) fn of(q: &[S]) -> Option<Self> {
-        let phi = q[3].sincos();
-        let theta = q[4].sincos();
-        // NaN passes this test on purpose: a non-finite state is the integrator's to report, not a singularity.
-        if theta.1.any_abs_below(PITCH_COS_MIN) {
-            return None;
-        }
-        let psi = q[5].sincos();
-        Some(Self { phi, theta, psi })
-    }
-}
-
 impl<S: Real> Attitude<S> {
     /// `None` when `|cos θ|` is below [`PITCH_COS_MIN`] (in some lane).
     #[inline(always)]
     pub(super) fn of(q: &[S]) -> Option<Self> {
-        Some(Self::from_trig(Trig::of(q)?))
-    }
-
-    /// The attitude from its angles' sines and cosines.
-    #[inline(always)]
-    pub(super) fn from_trig(trig: Trig<S>) -> Self {
-        let Trig {
-            phi: (sphi, cphi),
-            theta: (sth, cth),
-            psi: (spsi, cpsi),
-        } = trig;
+        let (sphi, cphi) = q[3].sincos();
+        let (sth, cth) = q[4].sincos();
+        // NaN passes this test on purpose: a non-finite state is the integrator's to report, not a singularity.
+        if cth.any_abs_below(PITCH_COS_MIN) {
+            return None;
+        }
+        let (spsi, cpsi) = q[5].sincos();
         let r = [
             [
                 cpsi * cth,
@@ -86,7 +59,7 @@ impl<S: Real> Attitude<S> {
             ],
             [-sth, cth * sphi, cth * cphi],
         ];
-        Self {
+        Some(Self {
             sphi,
             cphi,
             sth,
@@ -94,7 +67,7 @@ impl<S: Real> Attitude<S> {
             tth: sth / cth,
             inv_cth: S::splat(1.0) / cth,
             r,
-        }
+        })
     }
 
     #[inline(always)]

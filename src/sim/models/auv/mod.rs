@@ -21,8 +21,6 @@ mod tests_water;
 pub use hot::AuvLanes;
 pub use params::AuvParams;
 
-#[cfg(test)]
-use super::DisturbanceFrame;
 use super::{DisturbanceLaw, ElTerms, ModelError};
 use crate::sim::lanes::{LANES, mat6_mul};
 use hot::{Disturbance, Hot};

@@ -3,6 +3,7 @@
 use super::kinematics::Attitude;
 use super::params::{REMUS_RHO, REMUS_SEMI_AXIS_A, REMUS_SEMI_AXIS_B, lamb_k_factors};
 use super::*;
+use crate::sim::models::DisturbanceFrame;
 use proptest::prelude::*;
 
 fn remus() -> Auv {
