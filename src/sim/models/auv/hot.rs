@@ -1,5 +1,5 @@
-//! The AUV's hot path, written once over [`Real`]: the scalar instance is [`super::Auv::acceleration`]
-//! in still water, and the four-lane instance ([`AuvLanes`]) evaluates four vehicles at a time with
+//! The AUV's hot path, written once over [`Real`]: the scalar instance's pieces make
+//! [`super::Auv::acceleration`] in still water, and the four-lane instance ([`AuvLanes`]) evaluates four vehicles at a time with
 //! the same operations in the same order per lane, so a batch gives each vehicle its scalar bits.
 
 use super::kinematics::{Attitude, cross};
@@ -147,11 +147,30 @@ impl<S: Real> Hot<S> {
         let nu = att.body_velocity(qd);
         let tau_b = Self::body_force(att, qd, &nu, tau, law);
         let g = self.restoring(att);
-        let c = self.coriolis_times_nu(&nu);
-        let h = self.damping(&nu);
-        let rhs: [S; 6] = std::array::from_fn(|k| tau_b[k] - c[k] - h[k] - g[k]);
-        let nud = mat6_mul(&self.m_inv, &rhs);
-        att.eta_ddot(qd, &nu, &nud, qdd);
+        let rhs = self.still_water_rhs(&nu, &tau_b, &g);
+        self.finish(att, qd, &nu, &rhs, qdd);
+    }
+
+    /// `τ_b − C(ν) ν − D(ν) ν − g(η)` of Fossen's REMUS in still water.
+    #[inline(always)]
+    pub(super) fn still_water_rhs(&self, nu: &[S; 6], tau_b: &[S; 6], g: &[S; 6]) -> [S; 6] {
+        let c = self.coriolis_times_nu(nu);
+        let h = self.damping(nu);
+        std::array::from_fn(|k| tau_b[k] - c[k] - h[k] - g[k])
+    }
+
+    /// `q̈ = J ν̇ + J̇ ν` with `ν̇ = M⁻¹ rhs`, whatever the water did to `rhs`.
+    #[inline(always)]
+    pub(super) fn finish(
+        &self,
+        att: &Attitude<S>,
+        qd: &[S],
+        nu: &[S; 6],
+        rhs: &[S; 6],
+        qdd: &mut [S],
+    ) {
+        let nud = mat6_mul(&self.m_inv, rhs);
+        att.eta_ddot(qd, nu, &nud, qdd);
     }
 }
 

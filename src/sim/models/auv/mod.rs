@@ -21,8 +21,8 @@ mod tests_water;
 pub use hot::AuvLanes;
 pub use params::AuvParams;
 
-use super::{DisturbanceLaw, ElTerms, ModelError};
-use crate::sim::lanes::{LANES, mat6_mul};
+use super::{CurrentStage, DisturbanceLaw, ElTerms, ModelError};
+use crate::sim::lanes::LANES;
 use hot::{Disturbance, Hot};
 use kinematics::{Attitude, cross, skew};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
@@ -223,16 +223,30 @@ impl Auv {
         let att = Attitude::new(q)?;
         let hot = &self.body.hot;
         let law = Disturbance::of(dist);
-        let current = match (&dist.current, &self.body.added) {
-            (None, AddedMass::DiagonalNoMunk) => {
-                hot.still_water(&att, qd, tau, &law, qdd);
-                return Ok(());
-            }
-            (current, _) => current,
-        };
         let nu = att.body_velocity(qd);
         let tau_b = Hot::body_force(&att, qd, &nu, tau, &law);
         let g = hot.restoring(&att);
+        // One tail (`M⁻¹`, then `J`) for both waters: with a tail per branch, the wasm build ran
+        // 12 % slower per evaluation (node, `Auv::acceleration` in a loop: 122 vs 111 ns).
+        let rhs = match (&dist.current, &self.body.added) {
+            (None, AddedMass::DiagonalNoMunk) => hot.still_water_rhs(&nu, &tau_b, &g),
+            (current, _) => self.moving_water_rhs(&att, &nu, &tau_b, &g, current),
+        };
+        hot.finish(&att, qd, &nu, &rhs, qdd);
+        Ok(())
+    }
+
+    /// `τ_b − C_RB(ν) ν − C_A(ν_r) ν_r − D(ν_r) ν_r − g(η) + M_A ν̇_c` for any `M_A`, with or without a current.
+    #[inline(always)]
+    fn moving_water_rhs(
+        &self,
+        att: &Attitude,
+        nu: &[f64; 6],
+        tau_b: &[f64; 6],
+        g: &[f64; 6],
+        current: &Option<CurrentStage>,
+    ) -> [f64; 6] {
+        let hot = &self.body.hot;
         // M_RB ν̇ + C_RB(ν) ν + M_A ν̇_r + C_A(ν_r) ν_r + D(ν_r) ν_r + g = τ with ν_r = ν − ν_c,
         // ν_c = [Rᵀ V_c, 0] and ν̇_c = [Rᵀ V̇_c − ω × Rᵀ V_c, 0] (Fossen 2021, §10.3; no
         // irrotational-current shortcut, since this C_RB depends on the linear velocity).
@@ -260,19 +274,16 @@ impl Auv {
                     ),
                 )
             }
-            None => (nu, Vector6::zeros()),
+            None => (*nu, Vector6::zeros()),
         };
-        let (top, bot) = hot.rigid_coriolis_times_nu(&nu);
+        let (top, bot) = hot.rigid_coriolis_times_nu(nu);
         let c_a = self.added_coriolis_times(&nu_r);
         let h = hot.damping(&nu_r);
         let inertial = self.body.m_a * nud_c;
-        let rhs: [f64; 6] = std::array::from_fn(|k| {
+        std::array::from_fn(|k| {
             let c_rb = if k < 3 { top[k] } else { bot[k - 3] };
             tau_b[k] - c_rb - c_a[k] - h[k] - g[k] + inertial[k]
-        });
-        let nud = mat6_mul(&hot.m_inv, &rhs);
-        att.eta_ddot(qd, &nu, &nud, qdd);
-        Ok(())
+        })
     }
 
     /// Four vehicles evaluated together, one per lane, when they are all Fossen's REMUS form
