@@ -4,7 +4,7 @@
 #   scripts/build-web.sh [--release|--dev]     (default --release)
 #
 # Env: WASM_OPT=0 skips wasm-opt (it takes about 2 min); DIST=dir changes the output folder (default dist/);
-#      WASM_SIMD=1 builds with -C target-feature=+simd128 (default 0; why: see below);
+#      WASM_SIMD=0 builds without -C target-feature=+simd128 (default 1; why: see below);
 #      CARGO_TARGET_DIR is respected (the SIMD build goes into its wasm-simd/ subfolder so that both stay warm).
 # Installs what it lacks, idempotently and only from the registries: the wasm32 target (rustup), wasm-bindgen-cli
 # at exactly the version in Cargo.lock (crates.io, ~6 min once), and wasm-opt from npm binaryen (web/package-lock.json).
@@ -68,15 +68,17 @@ else
     PROFILE_DIR=debug
     CARGO_PROFILE=()
 fi
-# WASM_SIMD=1 adds SIMD128 (fixed-width 128-bit SIMD) so LLVM may vectorise the core's loops. It does not change
-# results (LLVM vectorises floating point only where IEEE semantics stay, no reassociation; the e2e test checks the
-# digests against native on each build), but measured in headless Chromium (December 2026, 1,000 AUVs at dt = 1 ms,
-# web/bench-compare.mjs) it was no faster (1798 vs 1803 ns per follower-step under WebGL2 flags, 2047 vs 2271 under
-# WebGPU flags: within the noise) and only 2 % smaller, while it locks out browsers without SIMD (Safari < 16.4).
-# So it is off by default. The flags apply to the wasm target only (build scripts and proc macros are unaffected);
-# a separate target folder keeps both variants' caches warm.
+# SIMD128 (fixed-width 128-bit SIMD, on by default; WASM_SIMD=0 leaves it out) lets LLVM vectorise the core's loops.
+# It does not change results (LLVM vectorises floating point only where IEEE semantics stay, no reassociation; the
+# e2e test checks the digests against native on each build). Measured in headless Chromium (web/bench-compare.mjs,
+# 1,000 followers at dt = 1 ms, 1,000 steps, alternated rounds, e411dd3): AUVs 838-865 vs 999-1,048 ns per
+# follower-step under WebGL2 flags (1.17-1.19x), 853-889 vs 1,018-1,031 under WebGPU flags, point masses 309-322 vs
+# 332-334. It was no faster a year earlier (1,798 vs 1,803 ns, before the hot loops were reshaped). Browsers without
+# it (Safari < 16.4, Chrome < 91, Firefox < 89) get the loader's message naming WASM_SIMD=0. The flags apply to the
+# wasm target only (build scripts and proc macros are unaffected); a separate target folder keeps both variants'
+# caches warm.
 WASM_TARGET_DIR="$TARGET_DIR"
-if [ "${WASM_SIMD:-0}" != 0 ]; then
+if [ "${WASM_SIMD:-1}" != 0 ]; then
     export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128"
     WASM_TARGET_DIR="$TARGET_DIR/wasm-simd"
     SIMD_NOTE="simd128"
@@ -107,7 +109,13 @@ fi
 LOADER_TAG='<script type="module" src="./loader.js"></script>'
 sed -E "s#<link data-trunk rel=\"rust\"[^>]*/>#$LOADER_TAG#" index.html >"$DIST/index.html"
 grep -qF "$LOADER_TAG" "$DIST/index.html" || die "index.html has no <link data-trunk rel=\"rust\" ... /> to replace"
-cp web/loader.js "$DIST/loader.js"
+if [ "$SIMD_NOTE" = simd128 ]; then
+    # The loader checks for SIMD128 first and names the fix where a browser lacks it.
+    sed 's/^const NEEDS_SIMD = false;$/const NEEDS_SIMD = true;/' web/loader.js >"$DIST/loader.js"
+    grep -q '^const NEEDS_SIMD = true;$' "$DIST/loader.js" || die "web/loader.js has no line 'const NEEDS_SIMD = false;'"
+else
+    cp web/loader.js "$DIST/loader.js"
+fi
 if [ -d assets ]; then
     mkdir -p "$DIST/assets"
     cp -r assets/. "$DIST/assets/"

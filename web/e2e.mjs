@@ -398,6 +398,29 @@ async function run(args) {
             result.links = { first, second, back, damaged_banner: bs.last_error, screenshots: [linkShot, badShot, miniShot] };
         }
 
+        // 9c. A browser without SIMD128 (WebAssembly.validate answering false), given a SIMD build: the page names
+        //     the fix (WASM_SIMD=0) instead of failing to compile the module.
+        const loaderText = await (await fetch(new URL('loader.js', args.url))).text();
+        if (loaderText.includes('\nconst NEEDS_SIMD = true;')) {
+            const old = await newRecordedPage(browser);
+            await old.page.addInitScript(() => { WebAssembly.validate = () => false; });
+            await old.page.goto(args.url, { waitUntil: 'load', timeout: timeoutMs });
+            const deadline = Date.now() + 30_000;
+            let shown = null;
+            while (shown === null && Date.now() < deadline) {
+                shown = await crashText(old.page);
+                if (shown === null) await sleep(100);
+            }
+            check(shown !== null && shown.includes('WASM_SIMD=0'),
+                `a browser without SIMD128 should see the message naming WASM_SIMD=0, saw: ${shown}`);
+            check(old.errors.page.length === 0, `page errors without SIMD128:\n  ${old.errors.page.join('\n  ')}`);
+            await old.page.screenshot({ path: join(outDir, `${args.label}-no-simd.png`) });
+            await old.page.close();
+            result.no_simd_message = shown.split('\n').slice(-1)[0];
+        } else {
+            result.no_simd_message = 'not checked: this build does not need SIMD128';
+        }
+
         // 9d. Exports. (a) The wasm build draws Figs. 2–5 of demo-2d run to 2 s exactly as the native build does
         //     (--native-figures DIR, written by the digest example with the CLI's figure code): byte for byte. The
         //     browser's SVGs are kept in OUT/figures-web-MODE. (b) The Export menu's "Picture (PNG, 2×)" gives a

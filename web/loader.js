@@ -68,14 +68,14 @@ window.__containment_video = (() => {
     });
 })();
 
-function showLoadFailure(error) {
+function showLoadFailure(error, what = 'The app has crashed: it could not be loaded.') {
     console.error('containment: could not load the app:', error);
     const area = document.getElementById('loading_text') ?? document.body.appendChild(document.createElement('div'));
     area.id = 'loading_text';
     area.className = 'crashed';
     area.replaceChildren();
     const heading = document.createElement('p');
-    heading.textContent = 'The app has crashed: it could not be loaded. The message below is also in the developer console.';
+    heading.textContent = `${what} The message below is also in the developer console.`;
     const detail = document.createElement('pre');
     detail.textContent = String(error && error.stack ? error.stack : error);
     area.append(heading, detail);
@@ -83,8 +83,19 @@ function showLoadFailure(error) {
     if (canvas) canvas.style.display = 'none';
 }
 
+// scripts/build-web.sh sets this to true when it builds with SIMD128 (its default).
+const NEEDS_SIMD = false;
+// The smallest module with a SIMD128 instruction (i8x16.splat, i8x16.popcnt), as wasm-feature-detect tests it.
+const SIMD_PROBE = new Uint8Array([0, 97, 115, 109, 1, 0, 0, 0, 1, 5, 1, 96, 0, 1, 123, 3, 2, 1, 0, 10, 10, 1, 8, 0,
+    65, 0, 253, 15, 253, 98, 11]);
+
 if (typeof WebAssembly !== 'object') {
     showLoadFailure('this browser has no WebAssembly');
+} else if (NEEDS_SIMD && !WebAssembly.validate(SIMD_PROBE)) {
+    showLoadFailure('this build uses WebAssembly SIMD (fixed-width 128-bit), which this browser lacks; ' +
+        'SIMD is in Chrome and Edge 91+, Firefox 89+ and Safari 16.4+. Update the browser, or build the ' +
+        'app for older browsers with WASM_SIMD=0 bash scripts/build-web.sh --release.',
+    'This browser cannot run this build of the app.');
 } else {
     init()
         .then(() => {
