@@ -1,6 +1,7 @@
 //! The AUV's hot path, written once over [`Real`]: the scalar instance's pieces make
-//! [`super::Auv::acceleration`] in still water, and the four-lane instance ([`AuvLanes`]) evaluates four vehicles at a time with
-//! the same operations in the same order per lane, so a batch gives each vehicle its scalar bits.
+//! [`super::Auv::acceleration`] in still water, and the four-lane instance ([`AuvLanes`])
+//! evaluates four vehicles at a time with the same operations in the same order per lane, so a
+//! batch gives each vehicle its scalar bits.
 
 use super::kinematics::{Attitude, cross};
 use crate::sim::lanes::{F64x4, LANES, Real, mat6_mul};
