@@ -16,8 +16,10 @@ step "clippy (core only, and with the app)"
 cargo clippy --no-default-features --all-targets -- -D warnings
 cargo clippy --no-default-features --features parallel --all-targets -- -D warnings
 cargo clippy --all-targets -- -D warnings
-step "core compiles for wasm32 without the app"
+step "core compiles for wasm32 without the app (and the wasm bench harness)"
 cargo check --no-default-features --lib --target wasm32-unknown-unknown
+# … and the node harness over it (web/wasm-bench, its own package), linted as the rest.
+cargo clippy --manifest-path web/wasm-bench/Cargo.toml --target wasm32-unknown-unknown -- -D warnings
 step "core, CLI and figure tests (no GUI crates), bad-input tests and 60 s of fuzzing"
 CONTAINMENT_FUZZ_SECS=60 cargo test --no-default-features --features parallel
 step "app UI tests (egui_kittest, no GPU)"
