@@ -69,14 +69,14 @@ else
     CARGO_PROFILE=()
 fi
 # SIMD128 (fixed-width 128-bit SIMD, on by default; WASM_SIMD=0 leaves it out) lets LLVM vectorise the core's loops.
-# It does not change results (LLVM vectorises floating point only where IEEE semantics stay, no reassociation; the
-# e2e test checks the digests against native on each build). Measured in headless Chromium (web/bench-compare.mjs,
-# 1,000 followers at dt = 1 ms, 1,000 steps, alternated rounds, e411dd3): AUVs 838-865 vs 999-1,048 ns per
-# follower-step under WebGL2 flags (1.17-1.19x), 853-889 vs 1,018-1,031 under WebGPU flags, point masses 309-322 vs
-# 332-334. It was no faster a year earlier (1,798 vs 1,803 ns, before the hot loops were reshaped). Browsers without
-# it (Safari < 16.4, Chrome < 91, Firefox < 89) get the loader's message naming WASM_SIMD=0. The flags apply to the
-# wasm target only (build scripts and proc macros are unaffected); a separate target folder keeps both variants'
-# caches warm.
+# It does not change results (LLVM vectorises floating point only where IEEE semantics stay, no reassociation; the e2e
+# test checks the digests against native on each build). Measured in headless Chromium (web/bench-compare.mjs, 1,000
+# followers at dt = 1 ms, 1,000 steps, alternated rounds, e411dd3): AUVs 838-865 vs 999-1,048 ns per follower-step
+# under WebGL2 flags (1.17-1.19x), 853-889 vs 1,018-1,031 under WebGPU flags, point masses 309-322 vs 332-334. When
+# first measured, earlier in December 2026 and before the hot loops were reshaped, it was no faster (1,798 vs 1,803
+# ns). Browsers without it (Safari < 16.4, Chrome < 91, Firefox < 89) get the loader's message naming WASM_SIMD=0. The
+# flags apply to the wasm target only (build scripts and proc macros are unaffected); a separate target folder keeps
+# both variants' caches warm.
 WASM_TARGET_DIR="$TARGET_DIR"
 if [ "${WASM_SIMD:-1}" != 0 ]; then
     export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128"
