@@ -836,3 +836,37 @@ fn the_generic_time_series_figure_draws_each_series_in_its_colour() {
     }
     assert!(figures::svg_to_pdf(&svg).is_ok() && figures::svg_to_png(&svg, 72.0).is_ok());
 }
+
+/// What `containment run` keeps of the samples as they go by (on the CSV thread) is what the
+/// figures would copy out of the history after the run; past its budget it gives up, and the
+/// figures come from the history instead.
+#[test]
+fn samples_kept_on_the_way_equal_the_history() {
+    let s = presets::paper();
+    let mut run = Run::new(&s, 64 << 20).expect("a valid scenario");
+    let mut kept = figures::Collector::new(&run, usize::MAX);
+    let mut small = figures::Collector::new(&run, 100_000);
+    for sample in run.recorder().samples().to_vec() {
+        kept.push(sample.clone());
+        small.push(sample);
+    }
+    run.run_to_tapped(
+        5.0,
+        |_| {},
+        |sample| {
+            kept.push(sample.clone());
+            small.push(sample.clone());
+        },
+    )
+    .expect("the run completes");
+    let kept = kept.into_samples().expect("within an unlimited budget");
+    assert_eq!(kept.len(), run.recorder().samples().len());
+    assert_eq!(
+        figures::FigureData::of_run(&run, kept),
+        figures::FigureData::from_run(&run)
+    );
+    assert!(
+        small.into_samples().is_none(),
+        "501 samples of 5 AUVs are more than 100 kB"
+    );
+}

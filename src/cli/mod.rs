@@ -577,9 +577,10 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
         .with_context(|| format!("creating {}", csv_path.display()))
         .map_err(failed)?;
     let start = std::time::Instant::now();
-    // trajectory.csv is written on a second thread from the samples as they are recorded, and
-    // the figures are drawn while it finishes: the file's bytes are those of `write_csv` after
-    // the run (which rewrites it if the history had to be thinned to fit its budget).
+    // trajectory.csv is written on a second thread from the samples as they are recorded, which
+    // also keeps what the figures draw of them; the figures are drawn after the run, on both
+    // threads. The file's bytes are those of `write_csv` after the run (which rewrites it if the
+    // history had to be thinned to fit its budget).
     let (result, wall, figures, rows) = std::thread::scope(|scope| {
         // Samples go over in batches of about 1 MiB, at most 8 in flight: a wake-up of the writer
         // per sample cost more than its row, and a large network's samples are megabytes each.
@@ -587,12 +588,14 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
         let bytes = Recorder::sample_bytes(sim.num_followers(), sim.num_leaders(), sim.dim());
         let batch_len = ((1 << 20) / bytes.max(1)).clamp(1, 128);
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(8);
+        let mut collected = figures::Collector::new(&run, crate::sim::run::DEFAULT_HISTORY_BYTES);
         let writer = scope.spawn(move || {
             let mut rows = rows;
             for s in rx.iter().flatten() {
                 rows.row(&s)?;
+                collected.push(s);
             }
-            Ok::<_, csv::Error>(rows)
+            Ok::<_, csv::Error>((rows, collected))
         });
         let mut batch = run.recorder().samples().to_vec();
         let result = run.run_to_tapped(
@@ -614,8 +617,12 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
         let _ = tx.send(batch);
         drop(tx);
         let wall = start.elapsed().as_secs_f64();
-        let figures = figures::write_run(&run, out, opts);
-        let rows = writer.join();
+        let (rows, collected) = match writer.join() {
+            Ok(Ok((rows, collected))) => (Ok(Ok(rows)), collected.into_samples()),
+            Ok(Err(e)) => (Ok(Err(e)), None),
+            Err(panic) => (Err(panic), None),
+        };
+        let figures = figures::write_run_from(&run, collected, out, opts);
         (result, wall, figures, rows)
     });
     if let Some(b) = bar {

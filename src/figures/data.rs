@@ -4,6 +4,7 @@
 //! same bits and therefore byte-identical SVGs.
 
 use crate::sim::Run;
+use crate::sim::metrics::Sample;
 use crate::sim::metrics::coordinate_names;
 use anyhow::{Context as _, anyhow, bail};
 
@@ -46,9 +47,52 @@ pub struct FigureData {
     pub samples: Vec<FigureSample>,
 }
 
+impl FigureSample {
+    /// What the figures draw of `s`, one recorded instant of a run of `nf` followers in
+    /// dimension `m`, taking over its vectors.
+    pub fn from_sample(s: Sample, m: usize, nf: usize) -> Self {
+        Self {
+            follower_q: (0..nf)
+                .flat_map(|i| padded(s.follower_q(i, m), m))
+                .collect(),
+            t_secs: s.t_secs,
+            leader_q: s.leader_q,
+            equilibrium_q: s.equilibrium_q,
+            e1: s.e1,
+            force_norm: s.force_norm,
+            moment_norm: s.moment_norm,
+            e1_norm: s.e1_norm,
+        }
+    }
+
+    /// Bytes this sample holds.
+    pub fn bytes(&self) -> usize {
+        let f64s = self.leader_q.len()
+            + self.follower_q.len()
+            + self.equilibrium_q.len()
+            + self.e1.len()
+            + self.force_norm.len()
+            + self.moment_norm.len();
+        f64s * size_of::<f64>() + size_of::<Self>()
+    }
+}
+
 impl FigureData {
     /// Copy what the figures draw out of a run's recorded history.
     pub fn from_run(run: &Run) -> Self {
+        let (m, nf) = (run.sim().dim(), run.sim().num_followers());
+        let samples = run.recorder().samples().iter();
+        Self::of_run(
+            run,
+            samples
+                .map(|s| FigureSample::from_sample(s.clone(), m, nf))
+                .collect(),
+        )
+    }
+
+    /// The figures of `run` drawing `samples` (its history, as [`FigureSample::from_sample`]
+    /// made them).
+    pub fn of_run(run: &Run, samples: Vec<FigureSample>) -> Self {
         let sim = run.sim();
         let (m, nf) = (sim.dim(), sim.num_followers());
         let scenario = sim.scenario();
@@ -57,23 +101,6 @@ impl FigureData {
                 coordinate_names(sim)
                     .get(c)
                     .map_or_else(|| "q".to_owned(), |n| (*n).to_owned())
-            })
-            .collect();
-        let samples = run
-            .recorder()
-            .samples()
-            .iter()
-            .map(|s| FigureSample {
-                t_secs: s.t_secs,
-                leader_q: s.leader_q.clone(),
-                follower_q: (0..nf)
-                    .flat_map(|i| padded(s.follower_q(i, m), m))
-                    .collect(),
-                equilibrium_q: s.equilibrium_q.clone(),
-                e1: s.e1.clone(),
-                force_norm: s.force_norm.clone(),
-                moment_norm: s.moment_norm.clone(),
-                e1_norm: s.e1_norm,
             })
             .collect();
         Self {

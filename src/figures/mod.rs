@@ -157,20 +157,28 @@ pub fn render_all(
     data: &FigureData,
     size: &FigureSize,
 ) -> Vec<(&'static str, anyhow::Result<String>)> {
-    let f = Fig::new(data, *size);
+    (0..FIGURE_STEMS.len())
+        .map(|k| render_figure(data, size, k))
+        .collect()
+}
+
+/// The SVG text of figure `k` of [`FIGURE_STEMS`] (0 is Fig. 2), paired with its file stem; the
+/// figures are independent, so a caller with threads may draw them side by side.
+pub fn render_figure(
+    data: &FigureData,
+    size: &FigureSize,
+    k: usize,
+) -> (&'static str, anyhow::Result<String>) {
     type Render = fn(&Fig, &mut String) -> Res<Page>;
     let figures: [Render; 4] = [fig2, fig3, fig4, fig5];
-    FIGURE_STEMS
-        .iter()
-        .zip(figures)
-        .map(|(&stem, render)| {
-            let mut svg = String::new();
-            let result = render(&f, &mut svg)
-                .map(|page| finish_svg(svg, page))
-                .map_err(|e| anyhow::anyhow!("drawing {stem}: {e}"));
-            (stem, result)
-        })
-        .collect()
+    let (Some(&stem), Some(render)) = (FIGURE_STEMS.get(k), figures.get(k)) else {
+        return ("", Err(anyhow::anyhow!("there is no figure #{k}")));
+    };
+    let mut svg = String::new();
+    let result = render(&Fig::new(data, *size), &mut svg)
+        .map(|page| finish_svg(svg, page))
+        .map_err(|e| anyhow::anyhow!("drawing {stem}: {e}"));
+    (stem, result)
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -13,19 +13,31 @@ pub use output::{
 };
 
 use crate::sim::Run;
+use crate::sim::metrics::Sample;
 use std::path::Path;
 
 /// Write Figs. 2–5 of `data` into `dir` in the formats of `opts`.
 ///
-/// Every figure is attempted; an error names the ones that could not be written.
+/// Every figure is attempted; an error names the ones that could not be written. The figures are
+/// drawn two at a time, on this thread and one other (a plane figure and a time figure each, which
+/// take about as long).
 pub fn write_all(data: &FigureData, dir: &Path, opts: &FigureOptions) -> anyhow::Result<()> {
-    let mut failed = Vec::new();
-    for (stem, svg) in render_all(data, &opts.size) {
-        let result = svg.and_then(|svg| write_figure(dir, stem, &svg, opts));
-        if let Err(e) = result {
-            failed.push(format!("{e:#}"));
-        }
-    }
+    let write = |k: usize| {
+        let (stem, svg) = render_figure(data, &opts.size, k);
+        svg.and_then(|svg| write_figure(dir, stem, &svg, opts))
+    };
+    let results = std::thread::scope(|scope| {
+        let other = scope.spawn(|| [1, 3].map(write));
+        let [fig2, fig4] = [0, 2].map(write);
+        let [fig3, fig5] = other
+            .join()
+            .unwrap_or_else(|_| [1, 3].map(|k| Err(anyhow::anyhow!("drawing figure #{k} failed"))));
+        [fig2, fig3, fig4, fig5]
+    });
+    let failed: Vec<String> = results
+        .into_iter()
+        .filter_map(|r| r.err().map(|e| format!("{e:#}")))
+        .collect();
     if failed.is_empty() {
         Ok(())
     } else {
@@ -33,7 +45,69 @@ pub fn write_all(data: &FigureData, dir: &Path, opts: &FigureOptions) -> anyhow:
     }
 }
 
-/// Write Figs. 2–5 of a live run (what `containment run` does).
+/// Write Figs. 2–5 of a live run.
 pub fn write_run(run: &Run, dir: &Path, opts: &FigureOptions) -> anyhow::Result<()> {
-    write_all(&FigureData::from_run(run), dir, opts)
+    write_run_from(run, None, dir, opts)
+}
+
+/// Write Figs. 2–5 of a live run (what `containment run` does), drawing `collected` when it holds
+/// the run's whole history (every sample recorded, in order, and none thinned out).
+pub fn write_run_from(
+    run: &Run,
+    collected: Option<Vec<FigureSample>>,
+    dir: &Path,
+    opts: &FigureOptions,
+) -> anyhow::Result<()> {
+    let data = match collected {
+        Some(samples)
+            if run.recorder().stride() == 1 && samples.len() == run.recorder().samples().len() =>
+        {
+            FigureData::of_run(run, samples)
+        }
+        _ => FigureData::from_run(run),
+    };
+    write_all(&data, dir, opts)
+}
+
+/// What the figures draw, taken from a run's samples as they go by (on the thread that writes
+/// trajectory.csv), so that no copy of the history is made after the run; given up once it holds
+/// more than `budget` bytes, where the figures are drawn from the run's (thinned) history instead.
+pub struct Collector {
+    samples: Option<Vec<FigureSample>>,
+    bytes: usize,
+    budget: usize,
+    dim: usize,
+    num_followers: usize,
+}
+
+impl Collector {
+    /// A collector for `run`'s samples, holding at most `budget` bytes.
+    pub fn new(run: &Run, budget: usize) -> Self {
+        Self {
+            samples: Some(Vec::new()),
+            bytes: 0,
+            budget,
+            dim: run.sim().dim(),
+            num_followers: run.sim().num_followers(),
+        }
+    }
+
+    /// Take what the figures draw of `s`.
+    pub fn push(&mut self, s: Sample) {
+        let Some(samples) = &mut self.samples else {
+            return;
+        };
+        let f = FigureSample::from_sample(s, self.dim, self.num_followers);
+        self.bytes += f.bytes();
+        if self.bytes > self.budget {
+            self.samples = None;
+        } else {
+            samples.push(f);
+        }
+    }
+
+    /// The samples taken, unless the budget ran out.
+    pub fn into_samples(self) -> Option<Vec<FigureSample>> {
+        self.samples
+    }
 }
