@@ -13,7 +13,13 @@ use crate::sim::network::{Live, NetState, Stage};
 use crate::sim::parallel::{Slots, over_followers, parallel};
 use std::ops::Range;
 
+/// The leaders' states at `t` into the scratch (kept from the last call at the same `t`: they
+/// are a function of `t` alone).
 pub(super) fn fill_leaders(sys: &System, t: f64, scratch: &mut Scratch) {
+    if scratch.leaders_at == Some(t.to_bits()) {
+        return;
+    }
+    scratch.leaders_at = Some(t.to_bits());
     let m = sys.dim;
     let mut cache = SinCosCache::default();
     for (l, traj) in sys.leaders.iter().enumerate() {
@@ -84,6 +90,8 @@ pub(super) fn rhs(
         leader_qd,
         received,
         received_msg,
+        disturbance_at: scratch_disturbance,
+        ..
     } = scratch;
     let live = Live {
         q,
@@ -108,7 +116,14 @@ pub(super) fn rhs(
     let (dq, dqd, dz, da) = sys.layout.split4_mut(dx);
     let actuator_state = sys.layout.split4(x).3;
     dq.copy_from_slice(qd);
-    let stage = dist.stage(t);
+    let stage = match scratch_disturbance {
+        Some((at, law)) if *at == t.to_bits() => *law,
+        _ => {
+            let law = dist.stage(t);
+            *scratch_disturbance = Some((t.to_bits(), law));
+            law
+        }
+    };
     let stride = sig.message_stride;
     let threads = parallel(nf * m);
     let _ = over_followers::<std::convert::Infallible, 3>(

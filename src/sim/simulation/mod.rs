@@ -20,7 +20,7 @@ use super::integrator::Rk4;
 use super::laws::{Law, LawSpec};
 use super::layout::StateLayout;
 use super::leaders::LeaderTrajectory;
-use super::models::{Guard, MAX_DIM, Model, ModelError, ModelLanes};
+use super::models::{DisturbanceLaw, Guard, MAX_DIM, Model, ModelError, ModelLanes};
 use super::network::schedule::Schedule;
 use super::network::{Channels, Live, NetState, NetworkSpec, Received, Stage};
 use super::scenario::{EdgeSpec, GainOverride, Scenario};
@@ -121,6 +121,11 @@ struct Scratch {
     signals: ControllerSignals,
     leader_q: Vec<f64>,
     leader_qd: Vec<f64>,
+    /// The time (its bits) whose leader states `leader_q`, `leader_qd` hold: RK4's two middle
+    /// stages share theirs, and its last stage's is usually the next step's first.
+    leaders_at: Option<u64>,
+    /// The disturbance's follower-independent part at a time (its bits), shared alike.
+    disturbance_at: Option<(u64, DisturbanceLaw)>,
     /// States and messages as the channels deliver them (empty for instant channels).
     received: Received,
     received_msg: Vec<f64>,
@@ -138,6 +143,8 @@ impl Scratch {
             ),
             leader_q: vec![0.0; nl * m],
             leader_qd: vec![0.0; nl * m],
+            leaders_at: None,
+            disturbance_at: None,
             received: Received::default(),
             received_msg: Vec::new(),
         }
