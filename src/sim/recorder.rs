@@ -86,9 +86,11 @@ impl Recorder {
         self.offered.is_multiple_of(self.stride)
     }
 
-    /// Offer a sample; it is kept if it falls on the current stride. `channel_bytes`: what a
-    /// keyframe's channel state costs now (see [`Self::keyframe_every`]).
-    pub fn offer(&mut self, s: Sample, channel_bytes: usize) {
+    /// Offer a sample; it is kept (as the last of [`Self::samples`]) if it falls on the current
+    /// stride, and handed back otherwise. `channel_bytes`: what a keyframe's channel state costs
+    /// now (see [`Self::keyframe_every`]).
+    pub fn offer(&mut self, s: Sample, channel_bytes: usize) -> Option<Sample> {
+        let mut back = Some(s);
         if self.wants_next() {
             let capacity = self.capacity_for(channel_bytes);
             while self.samples.len() >= capacity {
@@ -96,10 +98,11 @@ impl Recorder {
             }
             // After decimation the stride doubled; keep this one only if it is on the new grid.
             if self.offered.is_multiple_of(self.stride) {
-                self.samples.push(s);
+                self.samples.extend(back.take());
             }
         }
         self.offered += 1;
+        back
     }
 
     /// Skip one offered sample without measuring it (only valid when `wants_next()` is false).

@@ -22,7 +22,16 @@ pub struct Run {
     max_force: Vec<f64>,
     max_moment: Vec<f64>,
     actuation: ActuationTally,
-    latest: Option<Sample>,
+    latest: Latest,
+}
+
+/// Where the most recent sample is: the recorder's last (no copy is made of what it keeps), or
+/// here (one it did not keep, or one measured after an edit or a rewind).
+#[derive(Clone, Debug)]
+enum Latest {
+    None,
+    Recorded,
+    Own(Box<Sample>),
 }
 
 /// Running actuator statistics per follower, at sampling instants (all zero without actuators).
@@ -78,7 +87,7 @@ impl Run {
             max_force: vec![0.0; nf],
             max_moment: vec![0.0; nf],
             actuation: ActuationTally::default(),
-            latest: None,
+            latest: Latest::None,
             sim,
         };
         if let Err(e) = run.measure() {
@@ -112,7 +121,11 @@ impl Run {
 
     /// The most recent sample (taken at the last recording instant).
     pub fn latest(&self) -> Option<&Sample> {
-        self.latest.as_ref()
+        match &self.latest {
+            Latest::None => None,
+            Latest::Recorded => self.recorder.last(),
+            Latest::Own(s) => Some(s),
+        }
     }
 
     /// Steps between samples.
@@ -165,8 +178,10 @@ impl Run {
             *m = m.max(*f);
         }
         self.actuation.observe(&s);
-        self.recorder.offer(s.clone(), channel_bytes);
-        self.latest = Some(s);
+        self.latest = match self.recorder.offer(s, channel_bytes) {
+            None => Latest::Recorded,
+            Some(s) => Latest::Own(Box::new(s)),
+        };
         Ok(())
     }
 
@@ -204,7 +219,7 @@ impl Run {
                 .sim
                 .step_index()
                 .is_multiple_of(self.record_every_steps)
-                && let Some(s) = &self.latest
+                && let Some(s) = self.latest()
             {
                 tap(s);
             }
@@ -249,14 +264,14 @@ impl Run {
                 *m = m.max(*f);
             }
         }
-        self.latest = Some(s);
+        self.latest = Latest::Own(Box::new(s));
         true
     }
 
     /// Re-measure the current instant (after a gain or topology edit, so q_d and e1 show it at once).
     /// Not recorded, so a non-finite value here never reaches the history or the exports.
     pub fn refresh_latest(&mut self) {
-        self.latest = Some(metrics::sample(&mut self.sim, &mut self.ws));
+        self.latest = Latest::Own(Box::new(metrics::sample(&mut self.sim, &mut self.ws)));
     }
 }
 
