@@ -846,16 +846,16 @@ fn samples_kept_on_the_way_equal_the_history() {
     let mut run = Run::new(&s, 64 << 20).expect("a valid scenario");
     let mut kept = figures::Collector::new(&run, usize::MAX);
     let mut small = figures::Collector::new(&run, 100_000);
-    for sample in run.recorder().samples().to_vec() {
-        kept.push(sample.clone());
+    for sample in run.recorder().samples() {
+        kept.push(sample);
         small.push(sample);
     }
     run.run_to_tapped(
         5.0,
         |_| {},
         |sample| {
-            kept.push(sample.clone());
-            small.push(sample.clone());
+            kept.push(sample);
+            small.push(sample);
         },
     )
     .expect("the run completes");

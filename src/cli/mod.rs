@@ -593,7 +593,7 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
             let mut rows = rows;
             for s in rx.iter().flatten() {
                 rows.row(&s)?;
-                collected.push(s);
+                collected.push(&s);
             }
             Ok::<_, csv::Error>((rows, collected))
         });

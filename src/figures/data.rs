@@ -49,18 +49,18 @@ pub struct FigureData {
 
 impl FigureSample {
     /// What the figures draw of `s`, one recorded instant of a run of `nf` followers in
-    /// dimension `m`, taking over its vectors.
-    pub fn from_sample(s: Sample, m: usize, nf: usize) -> Self {
+    /// dimension `m`.
+    pub fn from_sample(s: &Sample, m: usize, nf: usize) -> Self {
         Self {
+            t_secs: s.t_secs,
+            leader_q: s.leader_q.clone(),
             follower_q: (0..nf)
                 .flat_map(|i| padded(s.follower_q(i, m), m))
                 .collect(),
-            t_secs: s.t_secs,
-            leader_q: s.leader_q,
-            equilibrium_q: s.equilibrium_q,
-            e1: s.e1,
-            force_norm: s.force_norm,
-            moment_norm: s.moment_norm,
+            equilibrium_q: s.equilibrium_q.clone(),
+            e1: s.e1.clone(),
+            force_norm: s.force_norm.clone(),
+            moment_norm: s.moment_norm.clone(),
             e1_norm: s.e1_norm,
         }
     }
@@ -85,7 +85,7 @@ impl FigureData {
         Self::of_run(
             run,
             samples
-                .map(|s| FigureSample::from_sample(s.clone(), m, nf))
+                .map(|s| FigureSample::from_sample(s, m, nf))
                 .collect(),
         )
     }

@@ -69,7 +69,7 @@ pub fn write_run_from(
     write_all(&data, dir, opts)
 }
 
-/// What the figures draw, taken from a run's samples as they go by (on the thread that writes
+/// What the figures draw, copied from a run's samples as they go by (on the thread that writes
 /// trajectory.csv), so that no copy of the history is made after the run; given up once it holds
 /// more than `budget` bytes, where the figures are drawn from the run's (thinned) history instead.
 pub struct Collector {
@@ -93,7 +93,7 @@ impl Collector {
     }
 
     /// Take what the figures draw of `s`.
-    pub fn push(&mut self, s: Sample) {
+    pub fn push(&mut self, s: &Sample) {
         let Some(samples) = &mut self.samples else {
             return;
         };
