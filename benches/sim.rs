@@ -163,6 +163,18 @@ fn paper_rows(quick: bool) {
         60.0 / full,
         full / 0.15
     );
+    let pipelined = best_of(reps, || {
+        let mut run = Run::new(&paper, 256 << 20).expect("paper preset is valid");
+        time(|| {
+            run.run_to_pipelined(60.0, |_| {}, |_| {})
+                .expect("paper run does not diverge")
+        })
+    });
+    println!(
+        "| the same, samples finished on a second thread (`Run::run_to_pipelined`, as the CLI) | {pipelined:.3} | {:.0}× | {:.2}× |",
+        60.0 / pipelined,
+        pipelined / 0.15
+    );
 
     // The whole process, as a user runs it: 60 s simulated, trajectory.csv, summary.json and the
     // four SVG figures written (this build's `containment` binary).

@@ -477,3 +477,79 @@ fn bad_links_exit_2_naming_the_fault() {
         assert!(err.contains("fix"), "{args:?}: {err}");
     }
 }
+
+/// `run` into a directory holding an earlier run's files replaces them (same bytes as a fresh
+/// directory gets), leaves nothing behind of the old ones (they are moved aside and removed on
+/// another thread), and does not touch files it does not write: a symlinked summary.json's
+/// target, a PNG figure when only SVGs are asked for, or anything else there.
+#[test]
+fn run_into_an_earlier_runs_directory_replaces_just_its_own_files() {
+    let run = |out: &std::path::Path, t_end: &str| {
+        let st = bin()
+            .args(["run", "paper", "--out"])
+            .arg(out)
+            .args(["--t-end", t_end])
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+    };
+    let (fresh, reused) = (tmp("replace-fresh"), tmp("replace-reused"));
+    run(&fresh, "1.0");
+    run(&reused, "2.0");
+    std::fs::write(reused.join("notes.txt"), "mine").unwrap();
+    std::fs::write(reused.join("fig2_top.png"), "an old picture").unwrap();
+    run(&reused, "1.0");
+    for name in ["trajectory.csv", "fig2_top.svg", "fig5_effort.svg"] {
+        assert_eq!(
+            std::fs::read(fresh.join(name)).unwrap(),
+            std::fs::read(reused.join(name)).unwrap(),
+            "{name}"
+        );
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&reused)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "fig2_top.png",
+            "fig2_top.svg",
+            "fig3_front.svg",
+            "fig4_errors.svg",
+            "fig5_effort.svg",
+            "notes.txt",
+            "summary.json",
+            "trajectory.csv"
+        ]
+    );
+    assert_eq!(
+        std::fs::read_to_string(reused.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let summary = std::fs::read_to_string(reused.join("summary.json")).unwrap();
+    assert!(summary.contains("\"t_end_secs\": 1.0"), "{summary}");
+    // A symlink stays a symlink, and the run writes through it as before.
+    #[cfg(unix)]
+    {
+        let target = tmp("replace-target").join("kept.json");
+        std::fs::write(&target, "{}").unwrap();
+        std::fs::remove_file(reused.join("summary.json")).unwrap();
+        std::os::unix::fs::symlink(&target, reused.join("summary.json")).unwrap();
+        run(&reused, "0.5");
+        let link = std::fs::symlink_metadata(reused.join("summary.json")).unwrap();
+        assert!(link.file_type().is_symlink());
+        let through = std::fs::read_to_string(&target).unwrap();
+        assert!(through.contains("\"t_end_secs\": 0.5"), "{through}");
+        let _ = std::fs::remove_dir_all(target.parent().unwrap());
+    }
+    let _ = (
+        std::fs::remove_dir_all(&fresh),
+        std::fs::remove_dir_all(&reused),
+    );
+}

@@ -2,13 +2,13 @@
 //! trajectory.csv, summary.json and the paper's figures (SVG, PDF, PNG); `figures` re-draws them
 //! from a run directory. Exit codes: 0 ok, 2 invalid input, 3 diverged.
 
+mod aside;
 pub mod compare;
 pub mod figures;
 pub mod sweep;
 
 use crate::export;
 use crate::sim::metrics::Sample;
-use crate::sim::recorder::Recorder;
 use crate::sim::{Run, Scenario, check, presets};
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
@@ -548,6 +548,21 @@ fn actuation_text(run: &Run) -> String {
     out
 }
 
+/// The files `containment run` writes in its output directory with these figure options.
+fn output_names(opts: &figures::FigureOptions) -> Vec<String> {
+    let f = &opts.formats;
+    let exts = [("svg", f.svg), ("pdf", f.pdf), ("png", f.png)];
+    let figures = crate::figures::FIGURE_STEMS.iter().flat_map(|stem| {
+        exts.iter()
+            .filter(|(_, on)| *on)
+            .map(move |(ext, _)| format!("{stem}.{ext}"))
+    });
+    ["trajectory.csv".to_string(), "summary.json".to_string()]
+        .into_iter()
+        .chain(figures)
+        .collect()
+}
+
 fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), CliError> {
     let mut run = Run::new(s, crate::sim::run::DEFAULT_HISTORY_BYTES)
         .map_err(|r| invalid(anyhow::anyhow!("invalid scenario:\n{r}")))?;
@@ -557,6 +572,7 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
     std::fs::create_dir_all(out)
         .with_context(|| format!("creating {}", out.display()))
         .map_err(invalid)?;
+    let _old = aside::MovedAside::start(out, output_names(opts));
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -577,63 +593,42 @@ fn run(s: &Scenario, out: &Path, opts: &figures::FigureOptions) -> Result<(), Cl
         .with_context(|| format!("creating {}", csv_path.display()))
         .map_err(failed)?;
     let start = std::time::Instant::now();
-    // trajectory.csv is written on a second thread from the samples as they are recorded, which
-    // also keeps what the figures draw of them; the figures are drawn after the run, on both
-    // threads. The file's bytes are those of `write_csv` after the run (which rewrites it if the
-    // history had to be thinned to fit its budget).
-    let (result, wall, figures, rows) = std::thread::scope(|scope| {
-        // Samples go over in batches of about 1 MiB, at most 8 in flight: a wake-up of the writer
-        // per sample cost more than its row, and a large network's samples are megabytes each.
-        let sim = run.sim();
-        let bytes = Recorder::sample_bytes(sim.num_followers(), sim.num_leaders(), sim.dim());
-        let batch_len = ((1 << 20) / bytes.max(1)).clamp(1, 128);
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(8);
-        let mut collected = figures::Collector::new(&run, crate::sim::run::DEFAULT_HISTORY_BYTES);
-        let writer = scope.spawn(move || {
-            let mut rows = rows;
-            for s in rx.iter().flatten() {
-                rows.row(&s)?;
-                collected.push(&s);
+    // The samples are finished, checked and recorded on a second thread
+    // (`Run::run_to_pipelined`), which also writes their rows of trajectory.csv and keeps what
+    // the figures draw of them; the figures are drawn after the run, on both threads. The file's
+    // bytes are those of `write_csv` after the run (which rewrites it if the history had to be
+    // thinned to fit its budget).
+    let mut rows = Ok(rows);
+    let mut collected = figures::Collector::new(&run, crate::sim::run::DEFAULT_HISTORY_BYTES);
+    let mut write_row = |s: &Sample| {
+        if let Ok(r) = &mut rows {
+            match r.row(s) {
+                Ok(()) => collected.push(s),
+                Err(e) => rows = Err(e),
             }
-            Ok::<_, csv::Error>((rows, collected))
-        });
-        let mut batch = run.recorder().samples().to_vec();
-        let result = run.run_to_tapped(
-            t_end,
-            |t| {
-                if let Some(b) = &bar {
-                    b.set_position((1000.0 * t / t_end) as u64);
-                    b.set_message(format!("t = {t:.1} s"));
-                }
-            },
-            |s| {
-                batch.push(s.clone());
-                if batch.len() >= batch_len {
-                    // A failed writer has dropped its end; its error is reported below.
-                    let _ = tx.send(std::mem::replace(&mut batch, Vec::with_capacity(batch_len)));
-                }
-            },
-        );
-        let _ = tx.send(batch);
-        drop(tx);
-        let wall = start.elapsed().as_secs_f64();
-        let (rows, collected) = match writer.join() {
-            Ok(Ok((rows, collected))) => (Ok(Ok(rows)), collected.into_samples()),
-            Ok(Err(e)) => (Ok(Err(e)), None),
-            Err(panic) => (Err(panic), None),
-        };
-        let figures = figures::write_run_from(&run, collected, out, opts);
-        (result, wall, figures, rows)
-    });
+        }
+    };
+    run.recorder().samples().iter().for_each(&mut write_row);
+    let result = run.run_to_pipelined(
+        t_end,
+        |t| {
+            if let Some(b) = &bar {
+                b.set_position((1000.0 * t / t_end) as u64);
+                b.set_message(format!("t = {t:.1} s"));
+            }
+        },
+        write_row,
+    );
+    let wall = start.elapsed().as_secs_f64();
+    let collected = rows.is_ok().then(|| collected.into_samples()).flatten();
+    let figures = figures::write_run_from(&run, collected, out, opts);
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     let error = result.as_ref().err().map(ToString::to_string);
     let write = || -> anyhow::Result<()> {
         let written = |e| anyhow::Error::from(e).context(format!("writing {}", csv_path.display()));
-        let rows = rows
-            .map_err(|_| anyhow::anyhow!("the trajectory.csv writer stopped unexpectedly"))?
-            .map_err(written)?;
+        let rows = rows.map_err(written)?;
         let csv_hash = if rows.is_history_of(&run) {
             rows.finish().map_err(written)?.hash.hash()
         } else {

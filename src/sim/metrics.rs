@@ -77,7 +77,27 @@ pub fn position_dims(m: usize) -> usize {
 
 /// Measure the simulation at its current time.
 pub fn sample(sim: &mut Simulation, ws: &mut HullWorkspace) -> Sample {
-    let (m, nf, nl) = (sim.dim(), sim.num_followers(), sim.num_leaders());
+    observe(sim).finish(ws)
+}
+
+/// What a [`Sample`] takes from the simulation itself: its state, the leaders, the equilibria,
+/// the controller's e1 and τ and the actuators. [`Observation::finish`] adds what follows from
+/// these alone (hull distances and norms), on whichever thread holds it.
+#[derive(Clone, Debug)]
+pub struct Observation {
+    t_secs: f64,
+    dim: usize,
+    snapshot: Snapshot,
+    leader_q: Vec<f64>,
+    equilibrium_q: Vec<f64>,
+    e1: Vec<f64>,
+    tau: Vec<f64>,
+    actuation: Vec<ActuationSample>,
+}
+
+/// The simulation's part of a sample at its current time.
+pub fn observe(sim: &mut Simulation) -> Observation {
+    let (m, nf) = (sim.dim(), sim.num_followers());
     let t = sim.time_secs();
     let (leader_q, _) = sim.leader_states(t);
     let equilibrium_q = sim.equilibrium(&leader_q);
@@ -102,34 +122,65 @@ pub fn sample(sim: &mut Simulation, ws: &mut HullWorkspace) -> Sample {
     };
     let signals = sim.controller_signals();
     let (e1, tau) = (signals.e1.clone(), signals.tau.clone());
-    let leader_pos: Vec<f64> = (0..nl)
-        .flat_map(|l| leader_q[l * m..l * m + pd].iter().copied())
-        .collect();
-    let mut hp = Vec::with_capacity(nf);
-    let mut hc = Vec::with_capacity(nf);
-    let mut force = Vec::with_capacity(nf);
-    let mut moment = Vec::with_capacity(nf);
-    for i in 0..nf {
-        let q = sim.follower_q(i);
-        hp.push(distance_to_hull(&leader_pos, pd, &q[..pd], ws).unwrap_or(f64::NAN));
-        hc.push(distance_to_hull(&leader_q, m, q, ws).unwrap_or(f64::NAN));
-        let ti = &tau[i * m..(i + 1) * m];
-        force.push(norm(&ti[..pd]));
-        moment.push(norm(&ti[pd..]));
-    }
-    Sample {
+    Observation {
         t_secs: t,
+        dim: m,
         snapshot: sim.snapshot(),
-        e1_norm: norm(&e1),
         leader_q,
-        e1,
         equilibrium_q,
+        e1,
         tau,
-        hull_distance_position: hp,
-        hull_distance_configuration: hc,
-        force_norm: force,
-        moment_norm: moment,
         actuation,
+    }
+}
+
+impl Observation {
+    /// The whole sample: the hull distances (position and configuration) and effort norms of
+    /// every follower added to the observation.
+    pub fn finish(self, ws: &mut HullWorkspace) -> Sample {
+        let Self {
+            t_secs,
+            dim: m,
+            snapshot,
+            leader_q,
+            equilibrium_q,
+            e1,
+            tau,
+            actuation,
+        } = self;
+        let (nf, nl) = (e1.len() / m.max(1), leader_q.len() / m.max(1));
+        let pd = position_dims(m);
+        let leader_pos: Vec<f64> = (0..nl)
+            .flat_map(|l| leader_q[l * m..l * m + pd].iter().copied())
+            .collect();
+        let mut hp = Vec::with_capacity(nf);
+        let mut hc = Vec::with_capacity(nf);
+        let mut force = Vec::with_capacity(nf);
+        let mut moment = Vec::with_capacity(nf);
+        for i in 0..nf {
+            let q = snapshot.x.get(i * m..(i + 1) * m).unwrap_or(&[]);
+            hp.push(
+                distance_to_hull(&leader_pos, pd, &q[..pd.min(q.len())], ws).unwrap_or(f64::NAN),
+            );
+            hc.push(distance_to_hull(&leader_q, m, q, ws).unwrap_or(f64::NAN));
+            let ti = &tau[i * m..(i + 1) * m];
+            force.push(norm(&ti[..pd]));
+            moment.push(norm(&ti[pd..]));
+        }
+        Sample {
+            t_secs,
+            snapshot,
+            e1_norm: norm(&e1),
+            leader_q,
+            e1,
+            equilibrium_q,
+            tau,
+            hull_distance_position: hp,
+            hull_distance_configuration: hc,
+            force_norm: force,
+            moment_norm: moment,
+            actuation,
+        }
     }
 }
 

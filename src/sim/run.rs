@@ -15,10 +15,18 @@ pub const DEFAULT_HISTORY_BYTES: usize = 256 << 20;
 #[derive(Clone, Debug)]
 pub struct Run {
     sim: Simulation,
+    book: Book,
+    record_every_steps: u64,
+}
+
+/// What a run keeps of its samples: the history, the containment clock, the running maxima and
+/// the latest sample, with the hull solver's workspace. Apart from the simulation so that it can
+/// take samples on another thread ([`Run::run_to_pipelined`]).
+#[derive(Clone, Debug)]
+struct Book {
     recorder: Recorder,
     clock: ContainmentClock,
     ws: HullWorkspace,
-    record_every_steps: u64,
     max_force: Vec<f64>,
     max_moment: Vec<f64>,
     actuation: ActuationTally,
@@ -80,14 +88,16 @@ impl Run {
             .round()
             .max(1.0) as u64;
         let mut run = Self {
-            recorder: Recorder::with_budget(history_bytes, nf, nl, m),
-            clock: ContainmentClock::new(scenario.metrics.containment_tolerance),
-            ws: HullWorkspace::default(),
+            book: Book {
+                recorder: Recorder::with_budget(history_bytes, nf, nl, m),
+                clock: ContainmentClock::new(scenario.metrics.containment_tolerance),
+                ws: HullWorkspace::default(),
+                max_force: vec![0.0; nf],
+                max_moment: vec![0.0; nf],
+                actuation: ActuationTally::default(),
+                latest: Latest::None,
+            },
             record_every_steps: every,
-            max_force: vec![0.0; nf],
-            max_moment: vec![0.0; nf],
-            actuation: ActuationTally::default(),
-            latest: Latest::None,
             sim,
         };
         if let Err(e) = run.measure() {
@@ -116,16 +126,12 @@ impl Run {
 
     /// The recorded history.
     pub fn recorder(&self) -> &Recorder {
-        &self.recorder
+        &self.book.recorder
     }
 
     /// The most recent sample (taken at the last recording instant).
     pub fn latest(&self) -> Option<&Sample> {
-        match &self.latest {
-            Latest::None => None,
-            Latest::Recorded => self.recorder.last(),
-            Latest::Own(s) => Some(s),
-        }
+        self.book.latest()
     }
 
     /// Steps between samples.
@@ -135,54 +141,27 @@ impl Run {
 
     /// Time to containment so far.
     pub fn containment_time(&self) -> Option<f64> {
-        self.clock.containment_time()
+        self.book.clock.containment_time()
     }
 
     /// Actuator statistics so far (saturation counts, applied peaks), at sampling instants.
     pub fn actuation(&self) -> &ActuationTally {
-        &self.actuation
+        &self.book.actuation
     }
 
     /// Largest ‖force‖ and ‖moment‖ commanded per follower, at sampling instants.
     pub fn max_effort(&self) -> (&[f64], &[f64]) {
-        (&self.max_force, &self.max_moment)
+        (&self.book.max_force, &self.book.max_moment)
     }
 
     /// Sample the current instant; a sample with a non-finite value is not recorded but reported
     /// as a divergence (the state can be finite while e1, τ or a hull distance overflows).
     fn measure(&mut self) -> Result<(), SimError> {
-        let mut s = metrics::sample(&mut self.sim, &mut self.ws);
-        // Delayed or gated channels: their state (tens of kB) is kept only in keyframes.
+        let s = metrics::sample(&mut self.sim, &mut self.book.ws);
         let channel_bytes = self.sim.channel_state_bytes();
-        if !self.recorder.next_is_keyframe(channel_bytes) {
-            s.snapshot.network = None;
-        }
-        if let Some((i, what)) = first_non_finite(&s) {
-            return Err(SimError::Diverged {
-                t_secs: s.t_secs,
-                index: i,
-                follower: self
-                    .sim
-                    .scenario()
-                    .followers
-                    .get(i)
-                    .map_or_else(|| format!("#{i}"), |f| f.name.clone()),
-                what,
-            });
-        }
-        self.clock.observe(&s);
-        for (m, f) in self.max_force.iter_mut().zip(&s.force_norm) {
-            *m = m.max(*f);
-        }
-        for (m, f) in self.max_moment.iter_mut().zip(&s.moment_norm) {
-            *m = m.max(*f);
-        }
-        self.actuation.observe(&s);
-        self.latest = match self.recorder.offer(s, channel_bytes) {
-            None => Latest::Recorded,
-            Some(s) => Latest::Own(Box::new(s)),
-        };
-        Ok(())
+        self.book
+            .take(s, channel_bytes)
+            .map_err(|bad| diverged(&self.sim, &bad))
     }
 
     /// One RK4 step, measuring and recording on the sampling grid.
@@ -230,12 +209,91 @@ impl Run {
         Ok(())
     }
 
+    /// [`Run::run_to_tapped`] on two threads: this one steps the simulation and takes what each
+    /// sample needs of it ([`metrics::observe`]); another finishes the samples (hull distances),
+    /// checks, tallies and records them and hands each to `tap`. The history, clock, maxima, final
+    /// state and any error are those of [`Run::run_to_tapped`]: samples are finished in order, and
+    /// when one is not finite the simulation, which has stepped on meanwhile, is restored to that
+    /// sample's instant and the run ends with its error.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn run_to_pipelined(
+        &mut self,
+        t_end_secs: f64,
+        mut progress: impl FnMut(f64),
+        mut tap: impl FnMut(&Sample) + Send,
+    ) -> Result<(), SimError> {
+        let Self {
+            sim,
+            book,
+            record_every_steps: every,
+        } = self;
+        let every = *every;
+        let target = (t_end_secs / sim.dt_secs()).round() as u64;
+        let report_every = (target / 200).max(1);
+        // Samples go over in batches of about 1 MiB, at most 8 in flight: a wake-up per sample
+        // cost more than finishing it, and a large network's samples are megabytes each.
+        let bytes = Recorder::sample_bytes(sim.num_followers(), sim.num_leaders(), sim.dim());
+        let batch_len = ((1 << 20) / bytes.max(1)).clamp(1, 128);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<(metrics::Observation, usize)>>(8);
+        let (stepped, finished) = std::thread::scope(|scope| {
+            let finisher = scope.spawn(move || {
+                for (observation, channel_bytes) in rx.iter().flatten() {
+                    let s = observation.finish(&mut book.ws);
+                    if let Err(bad) = book.take(s, channel_bytes) {
+                        // Dropping `rx` stops the stepping thread at its next batch.
+                        return Some(bad);
+                    }
+                    if let Some(s) = book.latest() {
+                        tap(s);
+                    }
+                }
+                None
+            });
+            let mut batch = Vec::with_capacity(batch_len);
+            let stepped = loop {
+                if sim.step_index() >= target {
+                    break Ok(());
+                }
+                if let Err(e) = sim.step() {
+                    break Err(e);
+                }
+                if sim.step_index().is_multiple_of(every) {
+                    let channel_bytes = sim.channel_state_bytes();
+                    batch.push((metrics::observe(sim), channel_bytes));
+                    if batch.len() >= batch_len {
+                        let full = std::mem::replace(&mut batch, Vec::with_capacity(batch_len));
+                        if tx.send(full).is_err() {
+                            break Ok(());
+                        }
+                    }
+                }
+                if sim.step_index().is_multiple_of(report_every) {
+                    progress(sim.time_secs());
+                }
+            };
+            let _ = tx.send(batch);
+            drop(tx);
+            (stepped, finisher.join())
+        });
+        match finished {
+            Ok(None) => stepped,
+            // Every sample before this one was finite, and the stepping thread had not failed
+            // before it: the run stops here, as it would have on one thread.
+            Ok(Some(bad)) => {
+                sim.restore(&bad.sample.snapshot);
+                Err(diverged(sim, &bad))
+            }
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    }
+
     /// Go back to a recorded instant: the state is restored, later history is dropped, and the
     /// run continues from there with the gains and topology in use now. With delayed or gated
     /// channels only keyframes (see [`Recorder::keyframe_every`]) hold what is in flight, so the
     /// run goes back to the last keyframe at or before `t_secs`.
     pub fn rewind_to(&mut self, t_secs: f64) -> bool {
         let Some(s) = self
+            .book
             .recorder
             .samples()
             .iter()
@@ -248,30 +306,91 @@ impl Run {
         if !self.sim.restore(&s.snapshot) {
             return false;
         }
-        self.recorder.truncate_after(s.t_secs);
+        self.book.recorder.truncate_after(s.t_secs);
         // The clock and maxima restart from the recorded history up to this point.
-        self.clock = ContainmentClock::new(self.clock.tolerance());
-        self.max_force.iter_mut().for_each(|v| *v = 0.0);
-        self.max_moment.iter_mut().for_each(|v| *v = 0.0);
-        self.actuation = ActuationTally::default();
-        for old in self.recorder.samples() {
-            self.clock.observe(old);
-            self.actuation.observe(old);
-            for (m, f) in self.max_force.iter_mut().zip(&old.force_norm) {
+        self.book.clock = ContainmentClock::new(self.book.clock.tolerance());
+        self.book.max_force.iter_mut().for_each(|v| *v = 0.0);
+        self.book.max_moment.iter_mut().for_each(|v| *v = 0.0);
+        self.book.actuation = ActuationTally::default();
+        for old in self.book.recorder.samples() {
+            self.book.clock.observe(old);
+            self.book.actuation.observe(old);
+            for (m, f) in self.book.max_force.iter_mut().zip(&old.force_norm) {
                 *m = m.max(*f);
             }
-            for (m, f) in self.max_moment.iter_mut().zip(&old.moment_norm) {
+            for (m, f) in self.book.max_moment.iter_mut().zip(&old.moment_norm) {
                 *m = m.max(*f);
             }
         }
-        self.latest = Latest::Own(Box::new(s));
+        self.book.latest = Latest::Own(Box::new(s));
         true
     }
 
     /// Re-measure the current instant (after a gain or topology edit, so q_d and e1 show it at once).
     /// Not recorded, so a non-finite value here never reaches the history or the exports.
     pub fn refresh_latest(&mut self) {
-        self.latest = Latest::Own(Box::new(metrics::sample(&mut self.sim, &mut self.ws)));
+        self.book.latest = Latest::Own(Box::new(metrics::sample(&mut self.sim, &mut self.book.ws)));
+    }
+}
+
+impl Book {
+    fn latest(&self) -> Option<&Sample> {
+        match &self.latest {
+            Latest::None => None,
+            Latest::Recorded => self.recorder.last(),
+            Latest::Own(s) => Some(s),
+        }
+    }
+
+    /// Check, tally and record a sample. One with a non-finite value is handed back, with the
+    /// follower and what is not finite, and changes nothing.
+    fn take(&mut self, mut s: Sample, channel_bytes: usize) -> Result<(), Box<NotFinite>> {
+        if let Some((index, what)) = first_non_finite(&s) {
+            return Err(Box::new(NotFinite {
+                sample: s,
+                index,
+                what,
+            }));
+        }
+        // Delayed or gated channels: their state (tens of kB) is kept only in keyframes.
+        if !self.recorder.next_is_keyframe(channel_bytes) {
+            s.snapshot.network = None;
+        }
+        self.clock.observe(&s);
+        for (m, f) in self.max_force.iter_mut().zip(&s.force_norm) {
+            *m = m.max(*f);
+        }
+        for (m, f) in self.max_moment.iter_mut().zip(&s.moment_norm) {
+            *m = m.max(*f);
+        }
+        self.actuation.observe(&s);
+        self.latest = match self.recorder.offer(s, channel_bytes) {
+            None => Latest::Recorded,
+            Some(s) => Latest::Own(Box::new(s)),
+        };
+        Ok(())
+    }
+}
+
+/// A sample with a value that is not finite: follower `index`'s `what`.
+struct NotFinite {
+    sample: Sample,
+    index: usize,
+    what: &'static str,
+}
+
+/// The divergence a sample that is not finite shows.
+fn diverged(sim: &Simulation, bad: &NotFinite) -> SimError {
+    let index = bad.index;
+    SimError::Diverged {
+        t_secs: bad.sample.t_secs,
+        index,
+        follower: sim
+            .scenario()
+            .followers
+            .get(index)
+            .map_or_else(|| format!("#{index}"), |f| f.name.clone()),
+        what: bad.what,
     }
 }
 
