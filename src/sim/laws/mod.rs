@@ -659,13 +659,13 @@ pub fn sgn(x: f64) -> f64 {
 /// Agent `i`'s m-vector from an agent-major buffer (zeros if out of range).
 #[inline(always)]
 pub fn agent<const M: usize>(v: &[f64], i: usize) -> [f64; M] {
-    v.get(i * M..(i + 1) * M)
-        .and_then(|s| <[f64; M]>::try_from(s).ok())
-        .unwrap_or([0.0; M])
+    // One comparison of `i` with the number of whole vectors (hoisted out of a loop over
+    // agents), where a range of `v` needs an overflow check and a length check per call.
+    v.as_chunks::<M>().0.get(i).copied().unwrap_or([0.0; M])
 }
 
 /// The first M numbers of `v` as an array (zeros if shorter).
 #[inline(always)]
 pub fn head<const M: usize>(v: &[f64]) -> [f64; M] {
-    agent::<M>(v, 0)
+    v.first_chunk::<M>().copied().unwrap_or([0.0; M])
 }
