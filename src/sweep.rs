@@ -591,6 +591,29 @@ pub fn run_adjusted(plan: &Plan, k: usize, adjust: impl FnOnce(&mut Scenario)) -
     }
 }
 
+/// `f(k)` for each run index in `todo`, on `threads` threads (all cores by default; `Some(1)`
+/// for one) and roughly in the given order, results in the order of `todo`. Each run's row is
+/// the same on any number of threads. Without the `parallel` feature it is sequential.
+pub fn map_runs<T: Send>(
+    todo: &[usize],
+    threads: Option<usize>,
+    f: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
+    #[cfg(feature = "parallel")]
+    if threads != Some(1) {
+        use rayon::prelude::*;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build();
+        if let Ok(pool) = pool {
+            // One run per task: runs differ in length by orders of magnitude.
+            return pool.install(|| todo.par_iter().with_max_len(1).map(|&k| f(k)).collect());
+        }
+    }
+    let _ = threads;
+    todo.iter().map(|&k| f(k)).collect()
+}
+
 /// One run of a sweep, stepped to its horizon in slices of steps: the app's sweep panel steps
 /// jobs a few milliseconds per frame (or per cancellation check on a worker thread), and
 /// [`run_one`] steps one at once; the steps, and so the row, are the same.

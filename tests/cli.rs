@@ -485,17 +485,8 @@ fn bad_links_exit_2_naming_the_fault() {
 #[test]
 fn run_into_an_earlier_runs_directory_replaces_just_its_own_files() {
     let run = |out: &std::path::Path, t_end: &str| {
-        let st = bin()
-            .args(["run", "paper", "--out"])
-            .arg(out)
-            .args(["--t-end", t_end])
-            .output()
-            .unwrap();
-        assert!(
-            st.status.success(),
-            "{}",
-            String::from_utf8_lossy(&st.stderr)
-        );
+        let out = out.to_str().expect("a UTF-8 temporary directory");
+        run_ok(&["run", "paper", "--out", out, "--t-end", t_end]);
     };
     let (fresh, reused) = (tmp("replace-fresh"), tmp("replace-reused"));
     run(&fresh, "1.0");

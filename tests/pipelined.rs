@@ -14,28 +14,29 @@ struct Outcome {
     result: Result<(), SimError>,
 }
 
+fn outcome(
+    s: &Scenario,
+    drive: impl FnOnce(&mut Run, &mut Vec<Sample>) -> Result<(), SimError>,
+) -> Outcome {
+    let mut run = Run::new(s, 64 << 20).expect("valid scenario");
+    let mut tapped = Vec::new();
+    let result = drive(&mut run, &mut tapped);
+    Outcome {
+        run,
+        tapped,
+        result,
+    }
+}
+
 fn both(s: &Scenario, t_end: f64) -> (Outcome, Outcome) {
-    let sequential = {
-        let mut run = Run::new(s, 64 << 20).expect("valid scenario");
-        let mut tapped = Vec::new();
-        let result = run.run_to_tapped(t_end, |_| {}, |s| tapped.push(s.clone()));
-        Outcome {
-            run,
-            tapped,
-            result,
-        }
-    };
-    let pipelined = {
-        let mut run = Run::new(s, 64 << 20).expect("valid scenario");
-        let mut tapped = Vec::new();
-        let result = run.run_to_pipelined(t_end, |_| {}, |s| tapped.push(s.clone()));
-        Outcome {
-            run,
-            tapped,
-            result,
-        }
-    };
-    (sequential, pipelined)
+    (
+        outcome(s, |run, tapped| {
+            run.run_to_tapped(t_end, |_| {}, |s| tapped.push(s.clone()))
+        }),
+        outcome(s, |run, tapped| {
+            run.run_to_pipelined(t_end, |_| {}, |s| tapped.push(s.clone()))
+        }),
+    )
 }
 
 fn assert_same(name: &str, a: &Outcome, b: &Outcome) {

@@ -38,8 +38,9 @@ def _read_spec(spec: str) -> tuple[str, str]:
 
 
 def _run_chunk(text: str, base_dir: str, runs: List[int]) -> Dict[str, Any]:
-    """One cluster task: the rows of `runs` (module level, so workers can import it)."""
-    return _sweep_text(text, base_dir, runs)
+    """One cluster task: the rows of `runs` (module level, so workers can import it), on one
+    thread: the cluster's workers are the parallelism."""
+    return _sweep_text(text, base_dir, runs, 1)
 
 
 def _concat(parts: List[Dict[str, Any]]) -> Dict[str, Any]:
@@ -89,14 +90,15 @@ def _sweep_dask(text: str, base_dir: str, runs: Optional[List[int]], address: Op
 
 def sweep(spec: str, runs: Optional[Iterable[int]] = None, backend: str = "local", *,
           address: Optional[str] = None, n_workers: int = 2,
-          chunk_size: Optional[int] = None) -> Dict[str, Any]:
+          chunk_size: Optional[int] = None, threads: Optional[int] = None) -> Dict[str, Any]:
     """Run a sweep (a sweep file's path or its TOML text, as for ``containment sweep``).
 
     Returns a dict of columns, one entry per run in the order of ``runs`` (all runs in run order
     by default): ``run``, each axis path, ``seed``, each metric (numpy float arrays, NaN where
     undefined), ``completed``, ``error`` and ``state_digest``.
 
-    ``backend="local"`` runs in this process. ``backend="dask"`` spreads chunks of runs over a Dask
+    ``backend="local"`` runs in this process, on ``threads`` threads (all cores by default), without
+    holding the GIL. ``backend="dask"`` spreads chunks of runs over a Dask
     cluster: the scheduler at ``address`` (e.g. ``"tcp://10.0.0.5:8786"``), or, without one, a
     ``LocalCluster`` of ``n_workers`` single-threaded processes on 127.0.0.1, closed afterwards.
     The rows are the same bits either way. A file ``base`` must be readable by every worker.
@@ -104,7 +106,7 @@ def sweep(spec: str, runs: Optional[Iterable[int]] = None, backend: str = "local
     text, base_dir = _read_spec(spec)
     selected = None if runs is None else [int(k) for k in runs]
     if backend == "local":
-        cols = _sweep_text(text, base_dir, selected)
+        cols = _sweep_text(text, base_dir, selected, threads)
     elif backend == "dask":
         if n_workers < 1:
             raise ValueError(f"n_workers = {n_workers}: give at least 1")

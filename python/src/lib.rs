@@ -139,9 +139,14 @@ fn run<'py>(
     }
     let mut r = Run::new(&s, containment::sim::run::DEFAULT_HISTORY_BYTES)
         .map_err(|report| value_error(format!("the scenario is invalid:\n{report}")))?;
-    let start = std::time::Instant::now();
-    let result = r.run_to(s.integration.t_end_secs, |_| {});
-    let wall = start.elapsed().as_secs_f64();
+    // Without the GIL, so that other Python threads go on meanwhile; the samples are finished on a
+    // second thread, as `containment run` does (the same history as on one).
+    let t_end = s.integration.t_end_secs;
+    let (result, wall) = py.detach(|| {
+        let start = std::time::Instant::now();
+        let result = r.run_to_pipelined(t_end, |_| {}, |_| {});
+        (result, start.elapsed().as_secs_f64())
+    });
     let summary = export::summary(&r, wall, result.err().map(|e| e.to_string()));
     history(py, &r, &summary)
 }
@@ -217,26 +222,37 @@ fn check_scenario<'py>(py: Python<'py>, scenario: &PyScenario) -> PyResult<Bound
 
 /// The FNV-1a state digest of `scenario` run to its horizon, as `containment run` reports it.
 #[pyfunction]
-fn run_digest(scenario: &PyScenario) -> PyResult<String> {
+fn run_digest(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     let s = &scenario.inner;
     let mut r =
         Run::new(s, 1 << 20).map_err(|report| value_error(format!("invalid:\n{report}")))?;
-    let _ = r.run_to(s.integration.t_end_secs, |_| {});
+    let t_end = s.integration.t_end_secs;
+    py.detach(|| {
+        let _ = r.run_to(t_end, |_| {});
+    });
     Ok(digest::hex(digest::state_digest(r.sim().state())))
 }
 
 /// A sweep: the sweep file's text (TOML) and the directory its `base` file path is relative to.
 /// Returns `(columns, runs)`: `columns` maps each axis path and `seed`, each metric, `completed`,
 /// `error` and `state_digest` to a list or numpy array with one entry per run, in run order;
-/// `runs` selects a subset of run indices (all if None), which is how a cluster backend splits it.
+/// `runs` selects a subset of run indices (all if None), which is how a cluster backend splits it;
+/// they run on `threads` threads (all cores if None; a cluster's worker asks for 1), without the
+/// GIL.
 #[pyfunction]
-#[pyo3(signature = (text, base_dir = ".", runs = None))]
+#[pyo3(signature = (text, base_dir = ".", runs = None, threads = None))]
 fn sweep_text<'py>(
     py: Python<'py>,
     text: &str,
     base_dir: &str,
     runs: Option<Vec<usize>>,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if threads == Some(0) {
+        return Err(value_error(
+            "threads = 0: give at least 1, or None for all cores",
+        ));
+    }
     let spec = SweepSpec::parse(text).map_err(value_error)?;
     let base = match presets::get(&spec.base) {
         Some(s) => s,
@@ -265,7 +281,8 @@ fn sweep_text<'py>(
         }
         None => (0..plan.len()).collect(),
     };
-    let rows: Vec<sweep::Row> = runs.iter().map(|&k| sweep::run_one(&plan, k)).collect();
+    let rows: Vec<sweep::Row> =
+        py.detach(|| sweep::map_runs(&runs, threads, |k| sweep::run_one(&plan, k)));
     let d = PyDict::new(py);
     d.set_item(
         "run",

@@ -84,6 +84,13 @@ seed = { range = [1, 3] }
     assert part["state_digest"] == [cols["state_digest"][4], cols["state_digest"][1]]
     # Larger α1 contains faster on this scenario: the final error is smaller.
     assert cols["final_e1_norm"][3] < cols["final_e1_norm"][0]
+    # Runs spread over all cores give the rows of one thread.
+    one = containment.sweep(spec, threads=1)
+    for key, col in cols.items():
+        if isinstance(col, np.ndarray):
+            np.testing.assert_array_equal(one[key], col, err_msg=key)
+        else:
+            assert one[key] == col, key
 
 
 def test_bad_input_raises_value_error_naming_the_field():
@@ -100,6 +107,8 @@ def test_bad_input_raises_value_error_naming_the_field():
         containment.run(s, t_end=1.0, set=["controller.gains.alpha1=-1"])
     with pytest.raises(ValueError, match="empty"):
         containment.sweep('base = "demo-2d"\n[axes]\nseed = []\n')
+    with pytest.raises(ValueError, match="threads = 0"):
+        containment.sweep('base = "demo-2d"\n[axes]\nseed = [1]\n', threads=0)
     with pytest.raises(ValueError, match="out of range"):
         containment.sweep('base = "demo-2d"\n[axes]\nseed = [1]\n', runs=[5])
     report = containment.check(s)

@@ -190,21 +190,16 @@ impl Run {
         mut progress: impl FnMut(f64),
         mut tap: impl FnMut(&Sample),
     ) -> Result<(), SimError> {
-        let target = (t_end_secs / self.sim.dt_secs()).round() as u64;
-        let report_every = (target / 200).max(1);
-        while self.sim.step_index() < target {
-            self.step()?;
-            if self
-                .sim
-                .step_index()
-                .is_multiple_of(self.record_every_steps)
-                && let Some(s) = self.latest()
-            {
-                tap(s);
+        let plan = Schedule::new(&self.sim, t_end_secs, self.record_every_steps);
+        while !plan.done(&self.sim) {
+            self.sim.step()?;
+            if plan.samples(&self.sim) {
+                self.measure()?;
+                if let Some(s) = self.latest() {
+                    tap(s);
+                }
             }
-            if self.sim.step_index().is_multiple_of(report_every) {
-                progress(self.sim.time_secs());
-            }
+            plan.report(&self.sim, &mut progress);
         }
         Ok(())
     }
@@ -225,11 +220,9 @@ impl Run {
         let Self {
             sim,
             book,
-            record_every_steps: every,
+            record_every_steps,
         } = self;
-        let every = *every;
-        let target = (t_end_secs / sim.dt_secs()).round() as u64;
-        let report_every = (target / 200).max(1);
+        let plan = Schedule::new(sim, t_end_secs, *record_every_steps);
         // Samples go over in batches of about 1 MiB, at most 8 in flight: a wake-up per sample
         // cost more than finishing it, and a large network's samples are megabytes each.
         let bytes = Recorder::sample_bytes(sim.num_followers(), sim.num_leaders(), sim.dim());
@@ -251,13 +244,13 @@ impl Run {
             });
             let mut batch = Vec::with_capacity(batch_len);
             let stepped = loop {
-                if sim.step_index() >= target {
+                if plan.done(sim) {
                     break Ok(());
                 }
                 if let Err(e) = sim.step() {
                     break Err(e);
                 }
-                if sim.step_index().is_multiple_of(every) {
+                if plan.samples(sim) {
                     let channel_bytes = sim.channel_state_bytes();
                     batch.push((metrics::observe(sim), channel_bytes));
                     if batch.len() >= batch_len {
@@ -267,9 +260,7 @@ impl Run {
                         }
                     }
                 }
-                if sim.step_index().is_multiple_of(report_every) {
-                    progress(sim.time_secs());
-                }
+                plan.report(sim, &mut progress);
             };
             let _ = tx.send(batch);
             drop(tx);
@@ -330,6 +321,42 @@ impl Run {
     /// Not recorded, so a non-finite value here never reaches the history or the exports.
     pub fn refresh_latest(&mut self) {
         self.book.latest = Latest::Own(Box::new(metrics::sample(&mut self.sim, &mut self.book.ws)));
+    }
+}
+
+/// When a run to a given time stops, samples and reports progress, shared by its loops.
+struct Schedule {
+    /// The step index to stop at.
+    target: u64,
+    /// Steps between samples.
+    every: u64,
+    /// Steps between calls of `progress` (about 200 in a run).
+    report_every: u64,
+}
+
+impl Schedule {
+    fn new(sim: &Simulation, t_end_secs: f64, every: u64) -> Self {
+        let target = (t_end_secs / sim.dt_secs()).round() as u64;
+        Self {
+            target,
+            every,
+            report_every: (target / 200).max(1),
+        }
+    }
+
+    fn done(&self, sim: &Simulation) -> bool {
+        sim.step_index() >= self.target
+    }
+
+    /// Whether the step just taken lands on the sampling grid.
+    fn samples(&self, sim: &Simulation) -> bool {
+        sim.step_index().is_multiple_of(self.every)
+    }
+
+    fn report(&self, sim: &Simulation, progress: &mut impl FnMut(f64)) {
+        if sim.step_index().is_multiple_of(self.report_every) {
+            progress(sim.time_secs());
+        }
     }
 }
 

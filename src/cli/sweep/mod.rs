@@ -195,7 +195,7 @@ pub fn run_sweep(
             None => {}
         }
     };
-    run_all(&todo, threads, &one);
+    sweep::map_runs(&todo, threads, one);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -213,25 +213,6 @@ pub fn run_sweep(
         failures.load(std::sync::atomic::Ordering::Relaxed)
     );
     finish(out, &meta).map_err(invalid)
-}
-
-/// Run `todo` on `threads` threads (all cores by default), roughly in the given order.
-#[cfg(feature = "parallel")]
-fn run_all(todo: &[usize], threads: Option<usize>, one: &(dyn Fn(usize) + Sync)) {
-    use rayon::prelude::*;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build();
-    match pool {
-        Ok(pool) => pool.install(|| todo.par_iter().with_max_len(1).for_each(|&k| one(k))),
-        Err(_) => todo.iter().for_each(|&k| one(k)),
-    }
-}
-
-/// Without the `parallel` feature every run is sequential (the rows are the same).
-#[cfg(not(feature = "parallel"))]
-fn run_all(todo: &[usize], _threads: Option<usize>, one: &(dyn Fn(usize) + Sync)) {
-    todo.iter().for_each(|&k| one(k));
 }
 
 /// The rows already in `results.csv`, by run index; a row cut short by an interruption is
