@@ -140,20 +140,33 @@ pub(super) fn log_axis(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -
 mod tests {
     use super::*;
 
+    /// The marks of `grid` over `bounds` drawn `px` pixels wide, and the values of the labelled
+    /// ones (a step at least `label_px` wide).
+    fn marks_over(
+        grid: fn(GridInput) -> Vec<GridMark>,
+        bounds: (f64, f64),
+        px: f64,
+        label_px: f64,
+    ) -> (Vec<GridMark>, Vec<f64>) {
+        let per_px = (bounds.1 - bounds.0) / px;
+        let marks = grid(GridInput {
+            bounds,
+            base_step_size: 8.0 * per_px,
+        });
+        let labelled = marks
+            .iter()
+            .filter(|m| m.step_size / per_px >= label_px)
+            .map(|m| m.value)
+            .collect();
+        (marks, labelled)
+    }
+
     #[test]
     fn time_axes_label_a_1_2_5_ladder_at_least_85_px_apart() {
         // 7.75 s over 400 px (the browser's layout that labelled only "0"): 1 s is 52 px, so the
         // labelled step is 2 s (103 px), with thin lines every 0.5 s.
         let per_px = 7.75 / 400.0;
-        let marks = time_grid(GridInput {
-            bounds: (0.0, 7.75),
-            base_step_size: 8.0 * per_px,
-        });
-        let labelled: Vec<f64> = marks
-            .iter()
-            .filter(|m| m.step_size / per_px >= TIME_LABEL_PX)
-            .map(|m| m.value)
-            .collect();
+        let (marks, labelled) = marks_over(time_grid, (0.0, 7.75), 400.0, TIME_LABEL_PX);
         assert_eq!(labelled, [0.0, 2.0, 4.0, 6.0]);
         // Nothing outside the bounds (egui_plot would draw its label beyond the plot's edge).
         assert!(marks.iter().all(|m| (0.0..=7.75).contains(&m.value)));
@@ -178,32 +191,14 @@ mod tests {
                 .all(|m| m.step_size / per_px < 60.0)
         );
         // An hour over 1,000 px: 500 s steps (139 px).
-        let per_px = 3600.0 / 1000.0;
-        let marks = time_grid(GridInput {
-            bounds: (0.0, 3600.0),
-            base_step_size: 8.0 * per_px,
-        });
-        let first_labelled = marks
-            .iter()
-            .filter(|m| m.step_size / per_px >= TIME_LABEL_PX)
-            .map(|m| m.value)
-            .nth(1);
-        assert_eq!(first_labelled, Some(500.0));
+        let (_, labelled) = marks_over(time_grid, (0.0, 3600.0), 1000.0, TIME_LABEL_PX);
+        assert_eq!(labelled.get(1), Some(&500.0));
     }
 
     #[test]
     fn linear_y_axes_label_more_than_zero() {
         // 0…630 N over 90 px (a force plot): labels at 0 and 500, 1–2–5 steps ≥ 32 px apart.
-        let per_px = 630.0 / 90.0;
-        let marks = value_grid(GridInput {
-            bounds: (0.0, 630.0),
-            base_step_size: 8.0 * per_px,
-        });
-        let labelled: Vec<f64> = marks
-            .iter()
-            .filter(|m| m.step_size / per_px >= VALUE_LABEL_PX)
-            .map(|m| m.value)
-            .collect();
+        let (marks, labelled) = marks_over(value_grid, (0.0, 630.0), 90.0, VALUE_LABEL_PX);
         assert_eq!(labelled, [0.0, 500.0]);
         let r = 0.0..=630.0;
         assert_eq!(time_label(marks[5], &r), "500");
