@@ -593,13 +593,15 @@ pub fn run_adjusted(plan: &Plan, k: usize, adjust: impl FnOnce(&mut Scenario)) -
 
 /// `f(k)` for each run index in `todo`, on `threads` threads (all cores by default; `Some(1)`
 /// for one) and roughly in the given order, results in the order of `todo`. Each run's row is
-/// the same on any number of threads. Without the `parallel` feature it is sequential.
+/// the same on any number of threads. Without the `parallel` feature (and in the browser) it is
+/// sequential.
 pub fn map_runs<T: Send>(
     todo: &[usize],
     threads: Option<usize>,
     f: impl Fn(usize) -> T + Sync,
 ) -> Vec<T> {
-    #[cfg(feature = "parallel")]
+    // rayon is a native dependency only (see Cargo.toml).
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
     if threads != Some(1) {
         use rayon::prelude::*;
         let pool = rayon::ThreadPoolBuilder::new()
