@@ -682,6 +682,11 @@ impl Job {
         (self.run.sim().step_index() >= self.target).then(|| self.row(None))
     }
 
+    /// Followers of the run (for sizing slices of steps by the work they take).
+    pub fn num_followers(&self) -> usize {
+        self.run.sim().num_followers()
+    }
+
     /// Fraction of the horizon done.
     pub fn progress(&self) -> f64 {
         if self.target == 0 {

@@ -98,7 +98,7 @@ def sweep(spec: str, runs: Optional[Iterable[int]] = None, backend: str = "local
     undefined), ``completed``, ``error`` and ``state_digest``.
 
     ``backend="local"`` runs in this process, on ``threads`` threads (all cores by default), without
-    holding the GIL. ``backend="dask"`` spreads chunks of runs over a Dask
+    holding the GIL; Ctrl-C stops it with ``KeyboardInterrupt``. ``backend="dask"`` spreads chunks of runs over a Dask
     cluster: the scheduler at ``address`` (e.g. ``"tcp://10.0.0.5:8786"``), or, without one, a
     ``LocalCluster`` of ``n_workers`` single-threaded processes on 127.0.0.1, closed afterwards.
     The rows are the same bits either way. A file ``base`` must be readable by every worker.

@@ -2,7 +2,10 @@
 //! file or TOML text, edited with the `PATH=VALUE` grammar of `containment run --set`); `run`
 //! returns the recorded history as numpy arrays and the CLI's summary as a dict; `check` returns
 //! the check report; `sweep` runs a sweep file and returns its columns as arrays. Every error is a
-//! `ValueError` naming the field and the fix; nothing here panics on bad input.
+//! `ValueError` naming the field and the fix; nothing here panics on bad input. Runs and sweeps
+//! let go of the GIL and stop on Ctrl-C with `KeyboardInterrupt` ([`interrupt`]).
+
+mod interrupt;
 
 use containment::sim::overrides::{self, Override};
 use containment::sim::{Run, Scenario, check, presets};
@@ -139,14 +142,14 @@ fn run<'py>(
     }
     let mut r = Run::new(&s, containment::sim::run::DEFAULT_HISTORY_BYTES)
         .map_err(|report| value_error(format!("the scenario is invalid:\n{report}")))?;
-    // Without the GIL, so that other Python threads go on meanwhile; the samples are finished on a
-    // second thread, as `containment run` does (the same history as on one).
+    // Interruptible and without the GIL; the samples are finished on a second thread, as
+    // `containment run` does (the same history as on one).
     let t_end = s.integration.t_end_secs;
-    let (result, wall) = py.detach(|| {
+    let (result, wall) = interrupt::interruptible(py, |cancel| {
         let start = std::time::Instant::now();
-        let result = r.run_to_pipelined(t_end, |_| {}, |_| {});
+        let result = interrupt::run_to(&mut r, t_end, cancel);
         (result, start.elapsed().as_secs_f64())
-    });
+    })?;
     let summary = export::summary(&r, wall, result.err().map(|e| e.to_string()));
     history(py, &r, &summary)
 }
@@ -227,9 +230,7 @@ fn run_digest(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     let mut r =
         Run::new(s, 1 << 20).map_err(|report| value_error(format!("invalid:\n{report}")))?;
     let t_end = s.integration.t_end_secs;
-    py.detach(|| {
-        let _ = r.run_to(t_end, |_| {});
-    });
+    let _ = interrupt::interruptible(py, |cancel| interrupt::run_to(&mut r, t_end, cancel))?;
     Ok(digest::hex(digest::state_digest(r.sim().state())))
 }
 
@@ -281,8 +282,12 @@ fn sweep_text<'py>(
         }
         None => (0..plan.len()).collect(),
     };
-    let rows: Vec<sweep::Row> =
-        py.detach(|| sweep::map_runs(&runs, threads, |k| sweep::run_one(&plan, k)));
+    let rows: Vec<sweep::Row> = interrupt::interruptible(py, |cancel| {
+        sweep::map_runs(&runs, threads, |k| interrupt::sweep_run(&plan, k, cancel))
+    })?
+    .into_iter()
+    .flatten()
+    .collect();
     let d = PyDict::new(py);
     d.set_item(
         "run",

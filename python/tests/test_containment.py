@@ -4,7 +4,9 @@ error decaying on the paper scenario, sweeps equal to runs, clear ValueErrors on
 import json
 import math
 import os
+import signal
 import subprocess
+import threading
 import tempfile
 
 import numpy as np
@@ -113,6 +115,25 @@ def test_bad_input_raises_value_error_naming_the_field():
         containment.sweep('base = "demo-2d"\n[axes]\nseed = [1]\n', runs=[5])
     report = containment.check(s)
     assert report["valid"] is True and len(report["lb_eigenvalues"]) == 5
+
+
+def test_ctrl_c_stops_long_runs_and_sweeps():
+    # Each call is hours of work (a run of 10^5 s, a sweep of 10^5 runs): SIGINT 0.3 s in must end
+    # it with KeyboardInterrupt; without that the test would hang for hours.
+    s = containment.Scenario.from_preset("paper")
+    calls = [
+        lambda: containment.run(s, t_end=1e5),
+        lambda: containment.run_digest(s.with_set(["integration.t_end_secs=100000"])),
+        lambda: containment.sweep('base = "paper"\n[axes]\nseed = { range = [1, 100000] }\n'),
+    ]
+    for call in calls:
+        timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            call()
+        timer.join()
+    # And the package still works afterwards.
+    assert containment.run(s, t_end=0.5)["summary"]["completed"] is True
 
 
 def test_the_dask_backend_gives_the_local_rows():
