@@ -10,6 +10,11 @@ pub(in crate::app) fn log10_clamped(v: f64) -> f64 {
 /// Grid marks of a log10 axis: every decade (every k-th over more than 14 of them), and when
 /// the view spans less than three decades also 2…9 × 10ⁿ (thin lines, labelled 2× and 5× only
 /// when there is room). egui_plot's default spacer would put marks at 10^0.1 steps.
+///
+/// egui_plot labels a mark only if its `step_size` spans enough pixels, so 2× and 5× carry the
+/// gap between neighbours on the 1–2–5 ladder (at least log10 2), not the 0.1 of the thin lines:
+/// a view of less than a decade (‖E1‖ in the paper's first seconds) is then labelled 2× and 5×
+/// rather than not at all.
 pub(super) fn log_grid(input: GridInput) -> Vec<GridMark> {
     let (lo, hi) = input.bounds;
     if !(lo.is_finite() && hi.is_finite()) || hi <= lo || hi - lo > 1e3 {
@@ -34,7 +39,11 @@ pub(super) fn log_grid(input: GridInput) -> Vec<GridMark> {
                 if (lo..=hi).contains(&v) {
                     marks.push(GridMark {
                         value: v,
-                        step_size: 0.1,
+                        step_size: if m == 2 || m == 5 {
+                            LADDER_GAP_DECADES
+                        } else {
+                            0.1
+                        },
                     });
                 }
             }
@@ -42,6 +51,9 @@ pub(super) fn log_grid(input: GridInput) -> Vec<GridMark> {
     }
     marks
 }
+
+/// The smallest gap between neighbours of 1, 2, 5, 10 on a log10 axis: log10 2 (and log10 10/5).
+const LADDER_GAP_DECADES: f64 = std::f64::consts::LOG10_2;
 
 /// Pixels between labelled time ticks at least (egui_plot fades x labels in from 60 to 80 px).
 const TIME_LABEL_PX: f64 = 85.0;
@@ -215,6 +227,28 @@ mod tests {
             .map(|m| time_label(*m, &r))
             .collect();
         assert_eq!(texts, ["0", "5.0e-11", "1.0e-10"]);
+    }
+
+    #[test]
+    fn a_log_axis_of_less_than_a_decade_still_has_labels_egui_plot_shows() {
+        // ‖E1‖ of the paper's first 8 s: 10^0.05 … 10^0.72 over a 90 px plot. No decade is in
+        // view, so the 2× and 5× marks must be labelled and spaced widely enough (by their step
+        // size) for egui_plot to draw their labels: it hides labels under 20 px and fades them
+        // in up to 30 px.
+        let (lo, hi, px) = (0.05, 0.72, 90.0);
+        let per_px = (hi - lo) / px;
+        let marks = log_grid(GridInput {
+            bounds: (lo, hi),
+            base_step_size: 8.0 * per_px,
+        });
+        let r = lo..=hi;
+        let shown: Vec<String> = marks
+            .iter()
+            .filter(|m| m.step_size / per_px >= 30.0)
+            .map(|m| log_axis(*m, &r))
+            .filter(|l| !l.is_empty())
+            .collect();
+        assert_eq!(shown, ["2×10⁰", "5×10⁰"]);
     }
 
     #[test]
