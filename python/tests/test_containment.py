@@ -118,12 +118,22 @@ def test_bad_input_raises_value_error_naming_the_field():
 
 
 def test_ctrl_c_stops_long_runs_and_sweeps():
-    # Each call is hours of work (a run of 10^5 s, a sweep of 10^5 runs): SIGINT 0.3 s in must end
-    # it with KeyboardInterrupt; without that the test would hang for hours.
+    # Each call is an hour of work or more (a run of 10^6 s, a sweep of 10^5 runs): SIGINT 0.3 s
+    # in must end it with KeyboardInterrupt; without that the test would hang for an hour.
+    # A shell's background job (CI runs so) starts with SIGINT ignored, and Python then installs
+    # no handler of its own: install the one an interactive Python has.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _interrupt_each_call()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _interrupt_each_call():
     s = containment.Scenario.from_preset("paper")
     calls = [
-        lambda: containment.run(s, t_end=1e5),
-        lambda: containment.run_digest(s.with_set(["integration.t_end_secs=100000"])),
+        lambda: containment.run(s, t_end=1e6),
+        lambda: containment.run_digest(s.with_set(["integration.t_end_secs=1000000"])),
         lambda: containment.sweep('base = "paper"\n[axes]\nseed = { range = [1, 100000] }\n'),
     ]
     for call in calls:
