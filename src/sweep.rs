@@ -21,6 +21,7 @@ use crate::sim::scenario::Scenario;
 use crate::sim::validate;
 use rand_core::{RngCore as _, SeedableRng as _};
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs a sweep may have without the caller confirming (`--yes`).
 pub const CONFIRM_ABOVE: u64 = 1_000_000;
@@ -591,6 +592,19 @@ pub fn run_adjusted(plan: &Plan, k: usize, adjust: impl FnOnce(&mut Scenario)) -
     }
 }
 
+/// [`run_one`], unless `cancel` is set first: it is checked before the run is built and between
+/// its steps, so setting it stops every run of a sweep within a step. `None` once cancelled (a run
+/// that had not started is not built).
+pub fn run_unless(plan: &Plan, k: usize, cancel: &AtomicBool) -> Option<Row> {
+    if cancel.load(Ordering::Relaxed) {
+        return None;
+    }
+    match Job::start(plan, k, |_| {}) {
+        Ok(mut job) => job.advance_unless(u64::MAX, cancel),
+        Err(row) => Some(row),
+    }
+}
+
 /// `f(k)` for each run index in `todo`, on `threads` threads (all cores by default; `Some(1)`
 /// for one) and roughly in the given order, results in the order of `todo`. Each run's row is
 /// the same on any number of threads. Without the `parallel` feature (and in the browser) it is
@@ -668,6 +682,11 @@ impl Job {
 
     /// Take up to `steps` more steps; the row once the run has reached its horizon or stopped.
     pub fn advance(&mut self, steps: u64) -> Option<Row> {
+        self.advance_unless(steps, &AtomicBool::new(false))
+    }
+
+    /// [`Job::advance`], stopping (with `None`) at the first step at which `cancel` is set.
+    pub fn advance_unless(&mut self, steps: u64, cancel: &AtomicBool) -> Option<Row> {
         let stop = self
             .run
             .sim()
@@ -675,6 +694,9 @@ impl Job {
             .saturating_add(steps)
             .min(self.target);
         while self.run.sim().step_index() < stop {
+            if cancel.load(Ordering::Relaxed) {
+                return None;
+            }
             if let Err(e) = self.run.step() {
                 return Some(self.row(Some(e.to_string())));
             }
@@ -801,5 +823,28 @@ mod tests {
         let first: Vec<usize> = interleaved(32).take(8).collect();
         let rows: std::collections::BTreeSet<usize> = first.iter().map(|k| k / 8).collect();
         assert_eq!(rows.len(), 4);
+    }
+
+    #[test]
+    fn a_run_unless_cancelled_is_the_run_and_a_cancelled_one_is_not_built() {
+        let spec = SweepSpec::parse(
+            r#"
+            base = "demo-2d"
+            [axes]
+            seed = [1, 2]
+            "integration.t_end_secs" = [0.5]
+            "#,
+        )
+        .expect("parses");
+        let base = crate::sim::presets::get("demo-2d").expect("preset");
+        let plan = Plan::new(&spec, &base).expect("plan");
+        let go = AtomicBool::new(false);
+        for k in 0..plan.len() {
+            let row = run_unless(&plan, k, &go).expect("not cancelled");
+            assert!(row.completed, "{row:?}");
+            // Debug shows every field, NaN metrics (never contained) included.
+            assert_eq!(format!("{row:?}"), format!("{:?}", run_one(&plan, k)));
+        }
+        assert_eq!(run_unless(&plan, 0, &AtomicBool::new(true)), None);
     }
 }

@@ -107,3 +107,45 @@ fn a_pipelined_run_stops_where_a_sample_stops_being_finite() {
     }
     assert_same("paper-double, dt = 0.5", &a, &b);
 }
+
+/// A run told to stop (here by its own progress callback, at a known step) stops after the step
+/// under way with every sample up to it recorded, and a run continued from there is the run of
+/// one uninterrupted call, sample for sample and bit for bit.
+#[test]
+fn a_cancelled_run_stops_at_once_and_continues_as_one_call() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let s = presets::get("paper-delay").expect("preset");
+    let t_end = 10.0;
+    let whole = outcome(&s, |run, tapped| {
+        run.run_to_pipelined(t_end, |_| {}, |s| tapped.push(s.clone()))
+    });
+    let resumed = outcome(&s, |run, tapped| {
+        let cancel = AtomicBool::new(false);
+        let mut t_asked = f64::NAN;
+        let first = run.run_to_pipelined_unless(
+            t_end,
+            &cancel,
+            |t| {
+                if t >= 3.0 && t_asked.is_nan() {
+                    t_asked = t;
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            },
+            |s| tapped.push(s.clone()),
+        );
+        // Progress is reported after a step is taken; the loop checks the flag before the next.
+        assert_eq!(run.sim().time_secs(), t_asked, "stopped at once");
+        assert!(t_asked < t_end, "stopped early at {t_asked}");
+        // 3 s is on the sampling grid (every 10 ms), so its sample is the last one tapped.
+        let last = tapped.last().map(|s| s.t_secs);
+        assert_eq!(last, Some(t_asked), "samples up to the stop are recorded");
+        first?;
+        run.run_to_pipelined(t_end, |_| {}, |s| tapped.push(s.clone()))
+    });
+    assert!(whole.result.is_ok(), "{:?}", whole.result);
+    assert_same(
+        "paper-delay, cancelled at 3 s and continued",
+        &whole,
+        &resumed,
+    );
+}

@@ -147,7 +147,7 @@ fn run<'py>(
     let t_end = s.integration.t_end_secs;
     let (result, wall) = interrupt::interruptible(py, |cancel| {
         let start = std::time::Instant::now();
-        let result = interrupt::run_to(&mut r, t_end, cancel);
+        let result = r.run_to_pipelined_unless(t_end, cancel, |_| {}, |_| {});
         (result, start.elapsed().as_secs_f64())
     })?;
     let summary = export::summary(&r, wall, result.err().map(|e| e.to_string()));
@@ -230,7 +230,9 @@ fn run_digest(py: Python<'_>, scenario: &PyScenario) -> PyResult<String> {
     let mut r =
         Run::new(s, 1 << 20).map_err(|report| value_error(format!("invalid:\n{report}")))?;
     let t_end = s.integration.t_end_secs;
-    let _ = interrupt::interruptible(py, |cancel| interrupt::run_to(&mut r, t_end, cancel))?;
+    let _ = interrupt::interruptible(py, |cancel| {
+        r.run_to_pipelined_unless(t_end, cancel, |_| {}, |_| {})
+    })?;
     Ok(digest::hex(digest::state_digest(r.sim().state())))
 }
 
@@ -283,7 +285,7 @@ fn sweep_text<'py>(
         None => (0..plan.len()).collect(),
     };
     let rows: Vec<sweep::Row> = interrupt::interruptible(py, |cancel| {
-        sweep::map_runs(&runs, threads, |k| interrupt::sweep_run(&plan, k, cancel))
+        sweep::map_runs(&runs, threads, |k| sweep::run_unless(&plan, k, cancel))
     })?
     .into_iter()
     .flatten()

@@ -7,6 +7,8 @@ use super::recorder::Recorder;
 use super::scenario::Scenario;
 use super::simulation::{SimError, Simulation};
 use super::validate::Report;
+#[cfg(not(target_arch = "wasm32"))]
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Default memory budget of a run's history [bytes] (256 MiB).
 pub const DEFAULT_HISTORY_BYTES: usize = 256 << 20;
@@ -214,6 +216,20 @@ impl Run {
     pub fn run_to_pipelined(
         &mut self,
         t_end_secs: f64,
+        progress: impl FnMut(f64),
+        tap: impl FnMut(&Sample) + Send,
+    ) -> Result<(), SimError> {
+        self.run_to_pipelined_unless(t_end_secs, &AtomicBool::new(false), progress, tap)
+    }
+
+    /// [`Run::run_to_pipelined`], stopping early (after the step under way, its samples all
+    /// recorded) once `cancel` is set. `cancel` is read once a step, so another thread (Python's
+    /// signal check) stops a run of any size at once.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn run_to_pipelined_unless(
+        &mut self,
+        t_end_secs: f64,
+        cancel: &AtomicBool,
         mut progress: impl FnMut(f64),
         mut tap: impl FnMut(&Sample) + Send,
     ) -> Result<(), SimError> {
@@ -244,7 +260,7 @@ impl Run {
             });
             let mut batch = Vec::with_capacity(batch_len);
             let stepped = loop {
-                if plan.done(sim) {
+                if plan.done(sim) || cancel.load(Ordering::Relaxed) {
                     break Ok(());
                 }
                 if let Err(e) = sim.step() {

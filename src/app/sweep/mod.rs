@@ -28,7 +28,7 @@ pub const SLICE_SECS: f64 = 0.010;
 pub const MAX_SLICE_SECS: f64 = 0.1;
 /// The share of the last frame's time a time-sliced sweep may add.
 const SLICE_SHARE: f64 = 0.25;
-/// Steps a job takes between clock (or cancel) checks.
+/// Steps a time-sliced job takes between clock checks.
 const SLICE_STEPS: u64 = 200;
 
 /// One axis of the form, as typed (checked when the sweep starts).
@@ -270,21 +270,10 @@ impl Sweep {
                 Arc::clone(&next),
             );
             std::thread::spawn(move || {
-                while !cancel.load(Ordering::Relaxed) {
-                    let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) else {
-                        return;
-                    };
+                while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
                     let t0 = web_time::Instant::now();
-                    let row = match Job::start(&plan, k, |_| {}) {
-                        Ok(mut job) => loop {
-                            if cancel.load(Ordering::Relaxed) {
-                                return;
-                            }
-                            if let Some(row) = job.advance(SLICE_STEPS * 10) {
-                                break row;
-                            }
-                        },
-                        Err(row) => row,
+                    let Some(row) = sweep::run_unless(&plan, k, &cancel) else {
+                        return;
                     };
                     if tx.send((row, t0.elapsed().as_secs_f64())).is_err() {
                         return;
