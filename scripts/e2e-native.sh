@@ -32,15 +32,12 @@ mkdir -p "$OUT"
 rm -f "$SHOT"
 
 # --- a display nobody else uses --------------------------------------------------------------------------------
-DISPLAY_NUM=""
-for n in $(seq 99 199); do
-    if [ ! -e "/tmp/.X$n-lock" ] && [ ! -e "/tmp/.X11-unix/X$n" ]; then
-        DISPLAY_NUM=$n
-        break
-    fi
-done
-[ -n "$DISPLAY_NUM" ] || die "no free X display between :99 and :199"
-Xvfb ":$DISPLAY_NUM" -screen 0 1280x800x24 -nolisten tcp >"$OUT/xvfb.log" 2>&1 &
+# Xvfb picks a free display itself and writes its number once it accepts connections (-displayfd): choosing one by
+# its lock file and then waiting for `xdpyinfo` raced with other X servers starting or stopping meanwhile (once the
+# app failed with "Failed to open connection to X server" right after xdpyinfo had answered).
+DISPLAY_FILE="$OUT/xvfb.display"
+: >"$DISPLAY_FILE"
+Xvfb -displayfd 3 -screen 0 1280x800x24 -nolisten tcp 3>"$DISPLAY_FILE" >"$OUT/xvfb.log" 2>&1 &
 XVFB_PID=$!
 APP_PID=""
 XDG_TMP=""
@@ -51,19 +48,22 @@ cleanup() {
     if [ -n "$XDG_TMP" ]; then rm -rf "$XDG_TMP"; fi
 }
 trap cleanup EXIT
-export DISPLAY=":$DISPLAY_NUM"
 # winit/wgpu look for a runtime dir (Wayland socket, shader caches); a headless shell often has none.
 if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -d "$XDG_RUNTIME_DIR" ]; then
     XDG_TMP="$(mktemp -d -t e2e-native-xdg.XXXXXX)"
     chmod 700 "$XDG_TMP"
     export XDG_RUNTIME_DIR="$XDG_TMP"
 fi
-for _ in $(seq 1 50); do
-    xdpyinfo >/dev/null 2>&1 && break
-    kill -0 "$XVFB_PID" 2>/dev/null || die "Xvfb exited; see $OUT/xvfb.log"
+DISPLAY_NUM=""
+for _ in $(seq 1 100); do
+    DISPLAY_NUM="$(tr -dc 0-9 <"$DISPLAY_FILE")"
+    [ -n "$DISPLAY_NUM" ] && break
+    kill -0 "$XVFB_PID" 2>/dev/null || die "Xvfb exited; its log: $(cat "$OUT/xvfb.log")"
     sleep 0.1
 done
-xdpyinfo >/dev/null 2>&1 || die "Xvfb on $DISPLAY does not answer; see $OUT/xvfb.log"
+[ -n "$DISPLAY_NUM" ] || die "Xvfb gave no display within 10 s; its log: $(cat "$OUT/xvfb.log")"
+export DISPLAY=":$DISPLAY_NUM"
+xdpyinfo >/dev/null 2>&1 || die "Xvfb on $DISPLAY does not answer; its log: $(cat "$OUT/xvfb.log")"
 say "Xvfb on $DISPLAY (1280x800x24)"
 
 # --- the app -----------------------------------------------------------------------------------------------------
@@ -90,6 +90,7 @@ if ! kill -0 "$APP_PID" 2>/dev/null; then
     wait "$APP_PID" && rc=0 || rc=$?
     APP_PID=""
     tail -n 30 "$APP_LOG" >&2
+    kill -0 "$XVFB_PID" 2>/dev/null || say "Xvfb ($DISPLAY) had exited too; its log: $(cat "$OUT/xvfb.log")"
     die "the app exited (code $rc) within ${SECS} s; log: $APP_LOG"
 fi
 [ -n "$WIN" ] || die "the app is running but mapped no window on $DISPLAY; log: $APP_LOG"
