@@ -1,17 +1,18 @@
 //! The app's panels: the top bar (menus, run controls, the error banner), the history
-//! scrubber, the side panel and its tabs, the plot panel, the 3D view (or its flat stand-in
-//! without a GPU) and the swarm form. [`ContainmentApp::ui_root`] lays them out; the state they
-//! act on, and every action they take, lives in the parent module.
+//! scrubber, the side panel and its tabs, the plot panel, the 3D view or its flat stand-in
+//! without a GPU (view.rs) and the swarm form (swarm_form.rs). [`ContainmentApp::ui_root`] lays
+//! them out; the state they act on, and every action they take, lives in the parent module.
 
 use super::stepper::Speed;
 use super::{
-    ContainmentApp, DT_CHOICES, EIGEN_UI_LIMIT, FLAT_SHAPES_LIMIT, SideTab, build, compare, gains,
-    plots, scene, theme, topology,
+    ContainmentApp, DT_CHOICES, EIGEN_UI_LIMIT, SideTab, compare, gains, plots, theme, topology,
 };
 use crate::export;
-use crate::sim::presets::{self, SwarmGraph, SwarmModel};
-use build::Instant3d;
+use crate::sim::presets;
 use egui::{Color32, RichText};
+
+mod swarm_form;
+mod view;
 
 impl ContainmentApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
@@ -549,190 +550,6 @@ impl ContainmentApp {
             self.stepper.clear_debt();
         }
     }
-
-    pub(super) fn view(&mut self, ui: &mut egui::Ui, gpu: bool) {
-        let at = Instant3d::at(&self.run, self.scrub);
-        let scene = self.scene_at(&at);
-        if self.compare.is_active() {
-            ui.horizontal_wrapped(|ui| {
-                ui.label(RichText::new("Compare:").small().strong());
-                for s in self.compare.series(&self.run) {
-                    ui.label(
-                        RichText::new(format!("● {}", s.name))
-                            .small()
-                            .color(s.color),
-                    );
-                }
-                ui.label(
-                    RichText::new(
-                        "· a colour family per variant, lighter shades for later followers",
-                    )
-                    .small()
-                    .weak(),
-                );
-            });
-        }
-        let nf = self.run.sim().num_followers();
-        let stride = build::trail_stride(nf);
-        if stride > 1 {
-            ui.label(
-                RichText::new(format!(
-                    "{nf} followers: trails and equilibrium rings for every {} follower only ({} of {nf})",
-                    ordinal(stride),
-                    nf.div_ceil(stride)
-                ))
-                .small()
-                .weak(),
-            );
-        }
-        if self.scrub.is_some() {
-            ui.label(
-                RichText::new(format!(
-                    "showing the recorded state at t = {:.3} s",
-                    at.t_secs
-                ))
-                .strong(),
-            );
-        }
-        self.highlight_legend(ui);
-        if !gpu {
-            ui.checkbox(&mut self.settings.view3d.forces, "Forces");
-        }
-        if self.settings.view3d.forces
-            && let Some(text) = build::arrows::legend(&self.run, at.t_secs)
-        {
-            ui.label(RichText::new(text).small());
-        }
-        if gpu {
-            self.settings.view3d.ui(ui, &scene);
-        } else {
-            flat_view(ui, &scene);
-        }
-    }
-
-    /// The scene the view draws at `at`: the run, Compare mode's variants and, with the "Forces"
-    /// toggle, the buoyancy and current arrows.
-    pub fn scene_at(&self, at: &Instant3d) -> scene::Scene3d {
-        let mut scene = build::build_scene(&self.run, at);
-        if self.settings.view3d.forces {
-            scene
-                .polylines
-                .extend(build::arrows::force_arrows(&self.run, at));
-        }
-        self.compare.add_to_scene(&mut scene, self.scrub);
-        if let Some(h) = self.learn.highlight() {
-            let lines = build::highlight::polylines(&self.run, at, h, self.settings.dark);
-            scene.polylines.extend(lines);
-        }
-        scene
-    }
-
-    /// The scene the view draws now (live, or at the scrubbed instant).
-    pub fn scene(&self) -> scene::Scene3d {
-        self.scene_at(&Instant3d::at(&self.run, self.scrub))
-    }
-
-    pub(super) fn swarm_window(&mut self, ctx: &egui::Context) {
-        if !self.swarm_form {
-            return;
-        }
-        let mut open = true;
-        egui::Window::new("Generate a swarm")
-            .open(&mut open)
-            .resizable(false)
-            .collapsible(false)
-            .show(ctx, |ui| self.swarm_form_ui(ui));
-        if !open {
-            self.swarm_form = false;
-        }
-    }
-
-    /// The "Swarm…" form: N, L, graph and its parameter, model, seed, Generate.
-    fn swarm_form_ui(&mut self, ui: &mut egui::Ui) {
-        let mut spec = self.settings.swarm;
-        // The form offers 10 … 10,000 followers (the generator takes up to 1,000,000).
-        spec.followers = spec.followers.clamp(10, 10_000);
-        spec.leaders = spec.leaders.clamp(1, 16);
-        ui.add(
-            egui::Slider::new(&mut spec.followers, 10..=10_000)
-                .logarithmic(true)
-                .text("followers N"),
-        );
-        ui.add(egui::Slider::new(&mut spec.leaders, 1..=16).text("leaders L"))
-            .on_hover_text(
-                "4: the paper's inclined rectangle; otherwise a circle through its corners",
-            );
-        ui.horizontal(|ui| {
-            ui.label("graph");
-            let ring = matches!(spec.graph, SwarmGraph::RingLattice { .. });
-            if ui.selectable_label(ring, "ring lattice + chords").clicked() && !ring {
-                spec.graph = SwarmGraph::RingLattice { k: 2 };
-            }
-            if ui.selectable_label(!ring, "random geometric").clicked() && ring {
-                spec.graph = SwarmGraph::RandomGeometric { radius: 1.5 };
-            }
-        });
-        match &mut spec.graph {
-            SwarmGraph::RingLattice { k } => {
-                ui.add(egui::Slider::new(k, 1..=10).text("k (neighbours each side)"));
-            }
-            SwarmGraph::RandomGeometric { radius } => {
-                ui.add(
-                    egui::Slider::new(
-                        radius,
-                        *presets::swarm::RADIUS_RANGE.start()..=*presets::swarm::RADIUS_RANGE.end(),
-                    )
-                    .text("radius [mean spacings]"),
-                );
-            }
-        }
-        if let Some(r) = spec.geometric_radius() {
-            let unit = if spec.model == SwarmModel::TwoLinkArm {
-                "rad"
-            } else {
-                "m"
-            };
-            ui.label(
-                RichText::new(format!("= {r:.3} {unit} for {} followers", spec.followers))
-                    .small()
-                    .weak(),
-            );
-        }
-        ui.horizontal(|ui| {
-            ui.label("model");
-            egui::ComboBox::from_id_salt("swarm_model")
-                .selected_text(spec.model.label())
-                .show_ui(ui, |ui| {
-                    for mdl in SwarmModel::ALL {
-                        ui.selectable_value(&mut spec.model, mdl, mdl.label());
-                    }
-                })
-                .response
-                .accessible_name("swarm model");
-        });
-        ui.horizontal(|ui| {
-            ui.label("seed");
-            ui.add(egui::DragValue::new(&mut spec.seed))
-                .accessible_name("swarm seed");
-        });
-        self.settings.swarm = spec;
-        if spec.followers > EIGEN_UI_LIMIT {
-            ui.label(
-                RichText::new(format!(
-                    "Above {EIGEN_UI_LIMIT} followers the checks skip L_B's eigenvalues, the graph is summarised above {} and plots show swarm percentiles.",
-                    topology::MAX_DRAWN_GRAPH
-                ))
-                .small()
-                .weak(),
-            );
-        }
-        if ui.button("Generate").clicked() {
-            let _ = self.generate_swarm(spec);
-        }
-        if let Some(e) = &self.swarm_error {
-            ui.colored_label(theme::error_text(self.settings.dark), theme::plain(e));
-        }
-    }
 }
 
 /// "2nd", "3rd", "4th", "11th", "21st".
@@ -745,86 +562,4 @@ pub(super) fn ordinal(n: usize) -> String {
         _ => "th",
     };
     format!("{n}{suffix}")
-}
-
-/// A top view (x–y) painted by egui, standing in for the 3D view when there is no GPU.
-fn flat_view(ui: &mut egui::Ui, scene: &scene::Scene3d) {
-    ui.label(
-        RichText::new("3D view unavailable (no wgpu render state): flat top view (x–y)").weak(),
-    );
-    let size = ui.available_size().max(egui::vec2(50.0, 50.0));
-    let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
-    let painter = ui.painter_at(rect);
-    let pts = scene
-        .leaders
-        .iter()
-        .chain(scene.followers.iter().map(|f| &f.position));
-    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-    for p in pts {
-        for k in 0..2 {
-            if p[k].is_finite() {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-    }
-    if !(lo[0].is_finite() && lo[1].is_finite()) {
-        return;
-    }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3) * 1.2;
-    let c = [(lo[0] + hi[0]) * 0.5, (lo[1] + hi[1]) * 0.5];
-    let scale = rect.width().min(rect.height()) / span;
-    let to = |p: &[f32; 3]| {
-        egui::pos2(
-            rect.center().x + (p[0] - c[0]) * scale,
-            rect.center().y - (p[1] - c[1]) * scale,
-        )
-    };
-    let grey = Color32::from_gray(130);
-    for p in &scene.polylines {
-        let colour =
-            egui::Rgba::from_rgba_unmultiplied(p.color[0], p.color[1], p.color[2], p.color[3]);
-        let pts: Vec<egui::Pos2> = p.points.iter().map(to).collect();
-        painter.add(egui::Shape::line(
-            pts,
-            egui::Stroke::new(p.width_px, colour),
-        ));
-    }
-    for e in &scene.hull_edges {
-        if let (Some(a), Some(b)) = (
-            scene.hull_vertices.get(e[0] as usize),
-            scene.hull_vertices.get(e[1] as usize),
-        ) {
-            painter.line_segment([to(a), to(b)], egui::Stroke::new(1.0, grey));
-        }
-    }
-    for l in &scene.leaders {
-        painter.rect_filled(
-            egui::Rect::from_center_size(to(l), egui::vec2(8.0, 8.0)),
-            1.0,
-            theme::LEADER,
-        );
-    }
-    if scene.followers.len() <= FLAT_SHAPES_LIMIT {
-        for (i, f) in scene.followers.iter().enumerate() {
-            let col = theme::follower(i);
-            if f.ring {
-                painter.circle_stroke(to(&f.equilibrium), 6.0, egui::Stroke::new(1.0, col));
-            }
-            painter.circle_filled(to(&f.position), 4.0, col);
-        }
-    } else {
-        // One mesh of small squares: one shape however large the swarm.
-        let mut mesh = egui::Mesh::default();
-        for (i, f) in scene.followers.iter().enumerate() {
-            let p = to(&f.position);
-            if p.x.is_finite() && p.y.is_finite() {
-                mesh.add_colored_rect(
-                    egui::Rect::from_center_size(p, egui::vec2(3.0, 3.0)),
-                    theme::follower(i),
-                );
-            }
-        }
-        painter.add(egui::Shape::mesh(mesh));
-    }
 }
