@@ -3,7 +3,7 @@
 //! are in `figures_render.rs`.
 
 use containment::cli::figures::MAX_POINTS;
-use containment::sim::scenario::{DisturbanceSpec, EdgeSpec, MotionSpec};
+use containment::sim::scenario::EdgeSpec;
 use containment::sim::{Scenario, presets};
 
 #[path = "support/figures.rs"]
@@ -198,17 +198,7 @@ fn ten_thousand_samples_give_small_files() {
 fn one_dimensional_scenario_gets_time_plots() {
     // Property: a 1-D scenario (no second or third coordinate) still gets all four figures, with
     // the coordinate plotted against time instead of a plane view.
-    let mut s = presets::get("demo-2d").expect("demo-2d preset");
-    s.dim = 1;
-    for (k, l) in s.leaders.iter_mut().enumerate() {
-        l.motion = MotionSpec::Static {
-            q: vec![k as f64 - 1.0],
-        };
-    }
-    for f in &mut s.followers {
-        f.q0.truncate(1);
-    }
-    s.disturbance = DisturbanceSpec::None;
+    let s = one_dimensional_demo();
     let run = run(&s, 1.0);
     let svgs = write(&run, "dim1");
     for (name, svg) in FIGURES.iter().zip(&svgs) {

@@ -3,7 +3,6 @@
 //! giving the same bytes as `containment run`, and the reusable time-series figure.
 
 use containment::cli::figures::{self, FigureOptions};
-use containment::sim::scenario::{DisturbanceSpec, MotionSpec};
 use containment::sim::{Run, presets};
 
 #[path = "support/figures.rs"]
@@ -451,17 +450,7 @@ fn re_rendering_a_run_directory_gives_the_same_bytes() {
     }
 
     // And in the library, for a 1-D scenario: read back equals drawn live.
-    let mut s = presets::get("demo-2d").expect("demo-2d preset");
-    s.dim = 1;
-    for (k, l) in s.leaders.iter_mut().enumerate() {
-        l.motion = MotionSpec::Static {
-            q: vec![k as f64 - 1.0],
-        };
-    }
-    for f in &mut s.followers {
-        f.q0.truncate(1);
-    }
-    s.disturbance = DisturbanceSpec::None;
+    let s = one_dimensional_demo();
     let r = run(&s, 1.0);
     let dir = out_dir("rerender-dim1");
     let csv = std::fs::File::create(dir.join("trajectory.csv")).expect("csv");

@@ -10,8 +10,9 @@ use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::Duration;
 
 /// `work` on a thread of its own without the GIL, this thread checking for signals meanwhile. On
-/// one, the flag handed to `work` is set (the core's runs and sweeps check it once a step) and, once `work` has stopped, the signal's exception (for
-/// Ctrl-C, `KeyboardInterrupt`) is returned instead of its result.
+/// one, the flag handed to `work` is set (the core's runs and sweeps check it once a step) and,
+/// once `work` has stopped, the signal's exception (for Ctrl-C, `KeyboardInterrupt`) is returned
+/// instead of its result.
 pub fn interruptible<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&AtomicBool) -> T + Send,

@@ -96,9 +96,9 @@ pub fn map_runs<T: Send>(
     todo.iter().map(|&k| f(k)).collect()
 }
 
-/// One run of a sweep, stepped to its horizon in slices of steps: the app's sweep panel steps
-/// jobs a few milliseconds per frame (or per cancellation check on a worker thread), and
-/// [`run_one`] steps one at once; the steps, and so the row, are the same.
+/// One run of a sweep, stepped to its horizon in slices of steps: the sweep panel without
+/// worker threads (the browser's) steps jobs a few milliseconds per frame, and [`run_one`] and
+/// [`run_unless`] step one at once; the steps, and so the row, are the same.
 pub struct Job {
     run: Run,
     k: usize,
@@ -168,20 +168,6 @@ impl Job {
             }
         }
         (self.run.sim().step_index() >= self.target).then(|| self.row(None))
-    }
-
-    /// Followers of the run (for sizing slices of steps by the work they take).
-    pub fn num_followers(&self) -> usize {
-        self.run.sim().num_followers()
-    }
-
-    /// Fraction of the horizon done.
-    pub fn progress(&self) -> f64 {
-        if self.target == 0 {
-            1.0
-        } else {
-            self.run.sim().step_index() as f64 / self.target as f64
-        }
     }
 
     fn row(&self, error: Option<String>) -> Row {

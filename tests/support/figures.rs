@@ -4,7 +4,8 @@
 #![allow(dead_code)] // each includer uses a different part
 
 use containment::cli::figures::{self, FigureOptions};
-use containment::sim::{Run, Scenario};
+use containment::sim::scenario::{DisturbanceSpec, MotionSpec};
+use containment::sim::{Run, Scenario, presets};
 use std::path::PathBuf;
 
 pub const FIGURES: [&str; 4] = [
@@ -103,4 +104,20 @@ pub fn assert_contains(name: &str, svg: &str, needles: &[&str]) {
     for n in needles {
         assert!(svg.contains(n), "{name} lacks {n:?}");
     }
+}
+
+/// demo-2d cut down to one coordinate: static leaders at −1, 0, 1, …, no disturbance.
+pub fn one_dimensional_demo() -> Scenario {
+    let mut s = presets::get("demo-2d").expect("demo-2d preset");
+    s.dim = 1;
+    for (k, l) in s.leaders.iter_mut().enumerate() {
+        l.motion = MotionSpec::Static {
+            q: vec![k as f64 - 1.0],
+        };
+    }
+    for f in &mut s.followers {
+        f.q0.truncate(1);
+    }
+    s.disturbance = DisturbanceSpec::None;
+    s
 }
