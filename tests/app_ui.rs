@@ -5,7 +5,7 @@
 
 use containment::app::ContainmentApp;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 
 /// Open a side-panel tab.
 fn tab(h: &mut Harness<'static, ContainmentApp>, name: &str) {
@@ -641,4 +641,57 @@ fn the_gain_panel_warns_when_the_law_commands_more_than_the_actuator_limit() {
     h.state_mut().load_preset("paper").expect("preset");
     h.run_steps(2);
     assert!(h.query_by_label("Actuator limits").is_none());
+}
+
+/// Labelled widgets of the last frame that reach past `width` [px], with their right edges.
+fn past_right_edge(h: &Harness<'static, ContainmentApp>, width: f32) -> Vec<(String, f32)> {
+    h.query_all(egui_kittest::kittest::by().predicate(|_| true))
+        .filter_map(|n| {
+            let node = n.accesskit_node();
+            let (label, r) = (node.label()?, node.bounding_box()?);
+            // The harness draws at 1 pixel per point, so AccessKit's pixels are points.
+            (r.width() > 0.0 && r.x1 as f32 > width + 0.5).then_some((label, r.x1 as f32))
+        })
+        .collect()
+}
+
+#[test]
+fn at_laptop_sizes_nothing_is_laid_out_past_the_window_s_right_edge() {
+    // Property: at 1280×800 and 1024×768, on every side tab and plot tab, every labelled widget
+    // lies inside the window: a row wider than its panel wraps instead of widening the panel and
+    // pushing the plots' right column (and the last toolbar buttons) off screen.
+    for (w, hgt) in [(1280.0, 800.0), (1024.0, 768.0)] {
+        let mut app = ContainmentApp::new_headless();
+        app.set_playing(false);
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(w, hgt))
+            .build_ui_state(|ui, app: &mut ContainmentApp| app.ui_root(ui, false), app);
+        h.run_steps(2);
+        for side in [
+            "Learn",
+            "Gains (live)",
+            "Topology (live)",
+            "Scenario & checks",
+            "Compare",
+            "Sweep",
+            "Vehicle",
+            "Equations",
+        ] {
+            tab(&mut h, side);
+            for plot in [
+                "Overview",
+                "e1 per coordinate (Fig. 4)",
+                "e1 and e2",
+                "Effort (Fig. 5)",
+            ] {
+                h.get_by_label(plot).click();
+                h.run_steps(3);
+                let past = past_right_edge(&h, w);
+                assert!(
+                    past.is_empty(),
+                    "{w}×{hgt}, side tab {side:?}, plot tab {plot:?}: {past:?}"
+                );
+            }
+        }
+    }
 }

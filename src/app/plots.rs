@@ -301,7 +301,8 @@ pub fn plots_ui(
     if compare.is_empty() && settings.tab == PlotTab::Compare {
         settings.tab = PlotTab::Overview;
     }
-    ui.horizontal(|ui| {
+    // Wrapped: one row wider than the panel would widen it past the window's edge.
+    ui.horizontal_wrapped(|ui| {
         if !compare.is_empty() {
             ui.selectable_value(&mut settings.tab, PlotTab::Compare, "Compare");
         }
