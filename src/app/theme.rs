@@ -70,15 +70,24 @@ pub fn verdict(holds: Option<bool>, dark: bool) -> Color32 {
     }
 }
 
+/// χ and ν from Noto Sans (`assets/fonts/README.md`): Ubuntu-Light draws them as copies of its
+/// x and v, so "χ positive definite" read "x positive definite" and ν_i read v_i.
+const CHI_NU_TTF: &[u8] = include_bytes!("../../assets/fonts/NotoSans-ChiNu.ttf");
+
 /// Let proportional text fall back to the bundled Hack font, which has the arrows, ‖, ⁻ and the
-/// geometric shapes (▶ ● ◐) that Ubuntu-Light lacks. Call once.
+/// geometric shapes (▶ ● ◐) that Ubuntu-Light lacks, and take χ and ν from Noto Sans. Call once.
 pub fn install_fonts(ctx: &egui::Context) {
     let mut fonts = egui::FontDefinitions::default();
-    if fonts.font_data.contains_key("Hack")
-        && let Some(list) = fonts.families.get_mut(&egui::FontFamily::Proportional)
-        && !list.iter().any(|f| f == "Hack")
-    {
-        list.push("Hack".to_owned());
+    fonts.font_data.insert(
+        "NotoSans-ChiNu".to_owned(),
+        std::sync::Arc::new(egui::FontData::from_static(CHI_NU_TTF)),
+    );
+    if let Some(list) = fonts.families.get_mut(&egui::FontFamily::Proportional) {
+        // First: a font is asked for a glyph before the ones after it, and this one has only χ, ν.
+        list.insert(0, "NotoSans-ChiNu".to_owned());
+        if !list.iter().any(|f| f == "Hack") {
+            list.push("Hack".to_owned());
+        }
     }
     ctx.set_fonts(fonts);
 }
@@ -132,6 +141,49 @@ mod tests {
         }
         // Beyond the palette colours are still produced (no panic, opaque).
         assert_eq!(follower(5000).a(), 255);
+    }
+
+    #[test]
+    fn chi_and_nu_do_not_look_like_x_and_v_and_lines_keep_their_height() {
+        // Property: with the app's fonts, χ and ν are drawn with other pixels than x and v, χ
+        // descends below the baseline (x does not), and a row of text is as high as with
+        // Ubuntu-Light alone (the first font of a family sets its line metrics).
+        let row_height = |install: &dyn Fn(&egui::Context)| {
+            let ctx = egui::Context::default();
+            install(&ctx);
+            // A frame loads the fonts; its texture upload goes nowhere here.
+            ctx.run_ui(egui::RawInput::default(), |_| {})
+                .textures_delta
+                .clear();
+            let h = ctx.fonts_mut(|f| f.row_height(&egui::FontId::proportional(14.0)));
+            (ctx, h)
+        };
+        let (_, ubuntu) = row_height(&|_| {});
+        let (ctx, ours) = row_height(&install_fonts);
+        assert_eq!(ours, ubuntu);
+        let glyph = |c: char| {
+            let galley = ctx.fonts_mut(|f| {
+                f.layout_no_wrap(
+                    c.to_string(),
+                    egui::FontId::proportional(14.0),
+                    Color32::WHITE,
+                )
+            });
+            galley.rows[0].glyphs[0]
+        };
+        let (chi, x, nu, v) = (glyph('χ'), glyph('x'), glyph('ν'), glyph('v'));
+        let atlas = ctx.fonts(|f| f.image());
+        let pixels = |g: &egui::epaint::text::Glyph| -> Vec<Color32> {
+            let ([x0, y0], [x1, y1]) = (g.uv_rect.min, g.uv_rect.max);
+            (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (x as usize, y as usize)))
+                .map(|(x, y)| atlas[(x, y)])
+                .collect()
+        };
+        assert_ne!(pixels(&chi), pixels(&x), "χ is drawn as x");
+        assert_ne!(pixels(&nu), pixels(&v), "ν is drawn as v");
+        let bottom = |g: &egui::epaint::text::Glyph| g.uv_rect.offset.y + g.uv_rect.size.y;
+        assert!(bottom(&chi) > bottom(&x) + 1.0, "χ {chi:?} vs x {x:?}");
     }
 
     #[test]
