@@ -37,7 +37,9 @@ rm -f "$SHOT"
 # app failed with "Failed to open connection to X server" right after xdpyinfo had answered).
 DISPLAY_FILE="$OUT/xvfb.display"
 : >"$DISPLAY_FILE"
-Xvfb -displayfd 3 -screen 0 1280x800x24 -nolisten tcp 3>"$DISPLAY_FILE" >"$OUT/xvfb.log" 2>&1 &
+# -noreset: the server does not reset when its last client (xdpyinfo below) disconnects, so the app never connects
+# during a reset.
+Xvfb -displayfd 3 -screen 0 1280x800x24 -nolisten tcp -noreset 3>"$DISPLAY_FILE" >"$OUT/xvfb.log" 2>&1 &
 XVFB_PID=$!
 APP_PID=""
 XDG_TMP=""
@@ -70,17 +72,33 @@ say "Xvfb on $DISPLAY (1280x800x24)"
 # CONTAINMENT_STATUS_FILE: the app writes its status JSON there once a second (read below for fps/rtf).
 STATUS_FILE="$OUT/native-status.json"
 rm -f "$STATUS_FILE"
-CONTAINMENT_STATUS_FILE="$STATUS_FILE" "$BIN" >"$APP_LOG" 2>&1 &
-APP_PID=$!
-say "started $BIN (pid $APP_PID), running ${SECS} s"
+# Start the app and wait (up to 10 s) for its window; WIN stays empty if it exited first.
+launch_app() {
+    CONTAINMENT_STATUS_FILE="$STATUS_FILE" "$BIN" >"$APP_LOG" 2>&1 &
+    APP_PID=$!
+    say "started $BIN (pid $APP_PID), running ${SECS} s"
+    WIN=""
+    for _ in $(seq 1 100); do
+        kill -0 "$APP_PID" 2>/dev/null || break
+        WIN="$(xdotool search --pid "$APP_PID" 2>/dev/null | tail -n 1 || true)"
+        [ -n "$WIN" ] && break
+        sleep 0.1
+    done
+}
+launch_app
+# Twice in a few dozen runs (each time straight after cargo had rebuilt the binary) the app's XOpenDisplay failed
+# although xdpyinfo had just answered on the same display and Xvfb was still alive seconds later. That is the X
+# server's start-up, not the app: say so with both logs, and start the app once more. An app that cannot use the
+# display fails again and the test fails.
+if [ -z "$WIN" ] && ! kill -0 "$APP_PID" 2>/dev/null && grep -q "Failed to open connection to X server" "$APP_LOG"; then
+    wait "$APP_PID" 2>/dev/null || true
+    say "the app could not connect to $DISPLAY at start-up: $(tail -n 3 "$APP_LOG")"
+    say "xdpyinfo now: $(xdpyinfo >/dev/null 2>&1 && echo answers || echo 'no answer'); Xvfb log: $(cat "$OUT/xvfb.log")"
+    sleep 1
+    say "starting the app once more"
+    launch_app
+fi
 # No window manager: fill the screen with the app's window once it is mapped, so the screenshot shows a full UI.
-WIN=""
-for _ in $(seq 1 100); do
-    kill -0 "$APP_PID" 2>/dev/null || break
-    WIN="$(xdotool search --pid "$APP_PID" 2>/dev/null | tail -n 1 || true)"
-    [ -n "$WIN" ] && break
-    sleep 0.1
-done
 if [ -n "$WIN" ]; then
     xdotool windowmove "$WIN" 0 0 windowsize "$WIN" 1280 800 || say "could not resize the window (kept its own size)"
 fi
