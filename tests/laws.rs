@@ -5,7 +5,7 @@
 use containment::compare::Comparison;
 use containment::sim::controller::{self, ControllerSignals, NetworkState};
 use containment::sim::graph::Topology;
-use containment::sim::laws::{Law, LawSpec, sgn};
+use containment::sim::laws::{Inbox, Law, LawSpec, head, sgn};
 use containment::sim::presets;
 use containment::sim::validate::Report;
 use proptest::prelude::*;
@@ -115,6 +115,42 @@ proptest! {
                 prop_assert!((out.tau[i * 3 + k] - want).abs() <= 1e-9 * (1.0 + want.abs()));
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// The paper law's reader of two m-vectors per neighbour gives exactly what the general
+    /// reader and `head` give (the law's own arithmetic before the fast reader), for every
+    /// stride (shorter than 2m: zero-padded), instant or through channels.
+    #[test]
+    fn pair_reader_gives_the_general_reader_s_numbers(
+        stride in 0usize..9,
+        numbers in proptest::collection::vec(-5.0..5.0f64, 40),
+        neighbours in proptest::collection::vec((0usize..4, 0.1..2.0f64), 0..4),
+        through_channels: bool,
+    ) {
+        const M: usize = 3;
+        let messages = &numbers[..4 * stride];
+        let inbox = Inbox {
+            neighbours: &neighbours,
+            messages,
+            stride,
+            b: 0.5,
+            received: through_channels.then(|| &numbers[..neighbours.len() * stride]),
+        };
+        let mut general = Vec::new();
+        inbox.for_each_heard(|w, msg| {
+            general.push((w, head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[]))));
+        });
+        let mut pair = Vec::new();
+        inbox.for_each_heard_pair::<M>(|w, u, v| pair.push((w, *u, *v)));
+        prop_assert_eq!(pair.len(), neighbours.len());
+        prop_assert_eq!(
+            pair.iter().map(|(w, u, v)| (w.to_bits(), u.map(f64::to_bits), v.map(f64::to_bits))).collect::<Vec<_>>(),
+            general.iter().map(|(w, u, v)| (w.to_bits(), u.map(f64::to_bits), v.map(f64::to_bits))).collect::<Vec<_>>()
+        );
     }
 }
 

@@ -182,6 +182,39 @@ pub fn messages(
     stride: usize,
     out: MessagesMut<'_>,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { messages_avx2(topology, laws, x, range, stride, out) };
+    }
+    messages_any(topology, laws, x, range, stride, out)
+}
+
+/// [`messages`] compiled for AVX2 (an AUV's 6-vectors in one 4-wide and one 2-wide operation
+/// instead of three 2-wide ones). The same IEEE operations in the same order: AVX2 brings no
+/// FMA, so the bits are those of the SSE2 build.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn messages_avx2(
+    topology: &Topology,
+    laws: &[Law],
+    x: &NetworkState<'_>,
+    range: Range<usize>,
+    stride: usize,
+    out: MessagesMut<'_>,
+) {
+    messages_any(topology, laws, x, range, stride, out)
+}
+
+#[inline(always)]
+fn messages_any(
+    topology: &Topology,
+    laws: &[Law],
+    x: &NetworkState<'_>,
+    range: Range<usize>,
+    stride: usize,
+    out: MessagesMut<'_>,
+) {
     // Instant channels (every preset's default) get a loop of their own, the channel branch
     // compiled out of it.
     if x.received.is_some() {
@@ -206,6 +239,37 @@ pub fn inputs(
     range: Range<usize>,
     out: InputsMut<'_>,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { inputs_avx2(topology, laws, x, r1, range, out) };
+    }
+    inputs_any(topology, laws, x, r1, range, out)
+}
+
+/// [`inputs`] compiled for AVX2 (see [`messages_avx2`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn inputs_avx2(
+    topology: &Topology,
+    laws: &[Law],
+    x: &NetworkState<'_>,
+    r1: &Round1<'_>,
+    range: Range<usize>,
+    out: InputsMut<'_>,
+) {
+    inputs_any(topology, laws, x, r1, range, out)
+}
+
+#[inline(always)]
+fn inputs_any(
+    topology: &Topology,
+    laws: &[Law],
+    x: &NetworkState<'_>,
+    r1: &Round1<'_>,
+    range: Range<usize>,
+    out: InputsMut<'_>,
+) {
     if r1.received.is_some() {
         by_dim!(
             x.dim,
@@ -216,13 +280,6 @@ pub fn inputs(
             x.dim,
             inputs_fixed::<M, false>(topology, laws, x, r1, range, out)
         );
-    }
-}
-
-#[inline(always)]
-fn put<const M: usize>(v: &mut [f64], i: usize, a: &[f64; M]) {
-    if let Some(s) = v.get_mut(i * M..(i + 1) * M) {
-        s.copy_from_slice(a);
     }
 }
 
@@ -280,6 +337,7 @@ pub(crate) fn errors_from<const M: usize>(
     Errors { e1, e1_dot: e1d }
 }
 
+#[inline(always)]
 fn messages_fixed<const M: usize, const CHANNELS: bool>(
     topology: &Topology,
     laws: &[Law],
@@ -288,9 +346,15 @@ fn messages_fixed<const M: usize, const CHANNELS: bool>(
     stride: usize,
     out: MessagesMut<'_>,
 ) {
-    let i0 = range.start;
-    for i in range {
-        let Some(law) = laws.get(i) else { break };
+    let Some(laws) = laws.get(range.clone()) else {
+        return;
+    };
+    // The range's own slices, walked in step with the followers (one bounds check each per
+    // follower).
+    let e1s = out.e1.as_chunks_mut::<M>().0.iter_mut();
+    let e1_dots = out.e1_dot.as_chunks_mut::<M>().0.iter_mut();
+    let mut messages_rest = out.messages;
+    for (((i, law), e1), e1_dot) in range.zip(laws).zip(e1s).zip(e1_dots) {
         let e = if CHANNELS {
             errors::<M>(topology, x, i)
         } else {
@@ -302,15 +366,16 @@ fn messages_fixed<const M: usize, const CHANNELS: bool>(
                 |_, l| (agent::<M>(x.leader_q, l), agent::<M>(x.leader_qd, l)),
             )
         };
-        let local = i - i0;
-        put(out.e1, local, &e.e1);
-        put(out.e1_dot, local, &e.e1_dot);
-        if let Some(msg) = out.messages.get_mut(local * stride..(local + 1) * stride) {
-            law.transmit::<M>(&e, msg);
-        }
+        *e1 = e.e1;
+        *e1_dot = e.e1_dot;
+        let rest = std::mem::take(&mut messages_rest);
+        let (msg, rest) = rest.split_at_mut(stride.min(rest.len()));
+        messages_rest = rest;
+        law.transmit::<M>(&e, msg);
     }
 }
 
+#[inline(always)]
 fn inputs_fixed<const M: usize, const CHANNELS: bool>(
     topology: &Topology,
     laws: &[Law],
@@ -319,41 +384,46 @@ fn inputs_fixed<const M: usize, const CHANNELS: bool>(
     range: Range<usize>,
     out: InputsMut<'_>,
 ) {
-    let b = topology.b();
-    let i0 = range.start;
-    let z0 = x.z_offsets.get(i0).copied().unwrap_or(0);
     let stride = r1.stride;
-    for i in range {
-        let Some(law) = laws.get(i) else { break };
+    let (e1, e1_dot) = (r1.e1.as_chunks::<M>().0, r1.e1_dot.as_chunks::<M>().0);
+    // The range's own slices, walked in step with the followers: one bounds check per follower
+    // for each, where indexing the whole buffers checks every access.
+    let (Some(laws), Some(b), Some(z_offsets)) = (
+        laws.get(range.clone()),
+        topology.b().get(range.clone()),
+        x.z_offsets.get(range.start..=range.end),
+    ) else {
+        return;
+    };
+    let taus = out.tau.as_chunks_mut::<M>().0.iter_mut();
+    let mut z_dot_rest = out.z_dot;
+    for ((((i, law), &b), z_range), tau_out) in
+        range.zip(laws).zip(b).zip(z_offsets.windows(2)).zip(taus)
+    {
         let e = Errors {
-            e1: agent::<M>(r1.e1, i),
-            e1_dot: agent::<M>(r1.e1_dot, i),
+            e1: e1.get(i).copied().unwrap_or([0.0; M]),
+            e1_dot: e1_dot.get(i).copied().unwrap_or([0.0; M]),
         };
+        let neighbours = topology.follower_neighbors(i);
         let inbox = Inbox {
-            neighbours: topology.follower_neighbors(i),
+            neighbours,
             messages: r1.messages,
             stride,
-            b: b.get(i).copied().unwrap_or(0.0),
+            b,
             received: r1.received.filter(|_| CHANNELS).map(|r| {
-                let (a, n) = (
-                    topology.follower_arc_start(i),
-                    topology.follower_neighbors(i).len(),
-                );
-                r.get(a * stride..(a + n) * stride).unwrap_or(&[])
+                let a = topology.follower_arc_start(i);
+                r.get(a * stride..(a + neighbours.len()) * stride)
+                    .unwrap_or(&[])
             }),
         };
         let own = inbox.message(i);
-        let (za, zb) = (
-            x.z_offsets.get(i).copied().unwrap_or(0),
-            x.z_offsets.get(i + 1).copied().unwrap_or(0),
-        );
+        let (za, zb) = (z_range[0], z_range[1]);
         let z = x.z.get(za..zb).unwrap_or(&[]);
-        let z_dot = out
-            .z_dot
-            .get_mut(za.saturating_sub(z0)..zb.saturating_sub(z0))
-            .unwrap_or(&mut []);
+        let rest = std::mem::take(&mut z_dot_rest);
+        let (z_dot, rest) = rest.split_at_mut(zb.saturating_sub(za).min(rest.len()));
+        z_dot_rest = rest;
         let mut tau = [0.0; M];
         law.input::<M>(&e, own, &inbox, z, &mut tau, z_dot);
-        put(out.tau, i - i0, &tau);
+        *tau_out = tau;
     }
 }

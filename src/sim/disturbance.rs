@@ -81,10 +81,17 @@ impl Disturbance {
     #[inline]
     pub fn for_follower(&self, stage: &DisturbanceLaw, i: usize) -> DisturbanceLaw {
         let mut law = *stage;
+        self.set_follower_part(&mut law, i);
+        law
+    }
+
+    /// Turn `law`, the stage's shared part or any follower's law of this stage, into follower
+    /// `i`'s (as [`Self::for_follower`], without copying the law for each follower).
+    #[inline]
+    pub fn set_follower_part(&self, law: &mut DisturbanceLaw, i: usize) {
         if matches!(self.spec, DisturbanceSpec::Paper { .. }) {
             law.velocity_gain[2] = 0.2 * self.draws.get(i).copied().unwrap_or(0.0);
         }
-        law
     }
 
     /// Whether the law meets Assumption 3 (smooth, bounded derivatives).

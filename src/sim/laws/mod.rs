@@ -59,6 +59,34 @@ impl<'a> Inbox<'a> {
             .unwrap_or(&[])
     }
 
+    /// Call `f(a_ij, u_j, v_j)` for each follower neighbour j in order, where `u_j` and `v_j`
+    /// are the first two m-vectors of the message as follower i receives it (zeros where the
+    /// message is shorter than 2m). The same values as [`Self::for_each_heard`] and
+    /// [`head`], read with one bounds check per neighbour.
+    #[inline(always)]
+    pub fn for_each_heard_pair<const M: usize>(
+        &self,
+        mut f: impl FnMut(f64, &[f64; M], &[f64; M]),
+    ) {
+        let s = self.stride;
+        // Messages of at least two m-vectors (every paper-law network) are read as exactly those
+        // two, with one bounds check; shorter ones are padded with zeros as `head` pads them.
+        let len = if s >= 2 * M { 2 * M } else { s };
+        for (k, &(j, w)) in self.neighbours.iter().enumerate() {
+            let msg = match self.received {
+                None => self.messages.get(j * s..j * s + len),
+                Some(r) => r.get(k * s..k * s + len),
+            };
+            let (u, v) = if s >= 2 * M {
+                first_two::<M>(msg)
+            } else {
+                let msg = msg.unwrap_or(&[]);
+                (head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[])))
+            };
+            f(w, &u, &v);
+        }
+    }
+
     /// Call `f(a_ij, message)` for each follower neighbour j in order, with the message as
     /// follower i receives it (the instant/channel choice made once, outside the loop).
     #[inline(always)]
@@ -662,6 +690,16 @@ pub fn agent<const M: usize>(v: &[f64], i: usize) -> [f64; M] {
     // One comparison of `i` with the number of whole vectors (hoisted out of a loop over
     // agents), where a range of `v` needs an overflow check and a length check per call.
     v.as_chunks::<M>().0.get(i).copied().unwrap_or([0.0; M])
+}
+
+/// The first two m-vectors of a message (zeros if it is missing or shorter).
+#[inline(always)]
+fn first_two<const M: usize>(msg: Option<&[f64]>) -> ([f64; M], [f64; M]) {
+    let pair = msg.and_then(|msg| {
+        let (u, rest) = msg.split_first_chunk::<M>()?;
+        Some((*u, *rest.first_chunk::<M>()?))
+    });
+    pair.unwrap_or(([0.0; M], [0.0; M]))
 }
 
 /// The first M numbers of `v` as an array (zeros if shorter).

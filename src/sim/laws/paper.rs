@@ -226,8 +226,7 @@ impl ControlLaw for PaperLaw {
             tau[k] = -bi * si[k] + nui[k];
             nud[k] = -bi * pi[k];
         }
-        inbox.for_each_heard(|w, msg| {
-            let (sj, pj) = (head::<M>(msg), head::<M>(msg.get(M..).unwrap_or(&[])));
+        inbox.for_each_heard_pair::<M>(|w, sj, pj| {
             for k in 0..M {
                 tau[k] += w * (sj[k] - si[k]);
                 nud[k] += w * (pj[k] - pi[k]);

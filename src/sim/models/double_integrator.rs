@@ -17,9 +17,15 @@ impl DoubleIntegrator {
     #[inline]
     pub fn acceleration(&self, qd: &[f64], tau: &[f64], dist: &DisturbanceLaw, qdd: &mut [f64]) {
         let inv_mass = 1.0 / self.mass;
-        for k in 0..self.dim {
-            let d = dist.velocity_gain[k] * qd[k] + dist.offset[k];
-            qdd[k] = (tau[k] - d) * inv_mass;
+        let coordinates = qdd
+            .iter_mut()
+            .zip(qd)
+            .zip(tau)
+            .zip(dist.velocity_gain.iter().zip(&dist.offset))
+            .take(self.dim);
+        for (((qdd, &qd), &tau), (&gain, &offset)) in coordinates {
+            let d = gain * qd + offset;
+            *qdd = (tau - d) * inv_mass;
         }
     }
 

@@ -193,7 +193,7 @@ struct Actuation<'a> {
 
 /// The batches of [`LANES`] followers whose plants are evaluated together: followers `4k … 4k + 3`
 /// when their models have a batched form and none has an actuator or a current (none at all
-/// where batches do not pay, see [`batches_pay`]).
+/// where batches do not pay, see [`batches_pay`], or where no batch has one).
 pub(super) fn batches(
     models: &[Model],
     actuators: &[Option<Actuator>],
@@ -202,7 +202,7 @@ pub(super) fn batches(
     if !batches_pay() {
         return Vec::new();
     }
-    models
+    let lanes: Vec<_> = models
         .chunks_exact(LANES)
         .enumerate()
         .map(|(k, batch)| {
@@ -212,7 +212,12 @@ pub(super) fn batches(
             });
             plain.then(|| ModelLanes::of(batch)).flatten()
         })
-        .collect()
+        .collect();
+    // None at all: an empty list, so that `plants` takes its one-by-one loop.
+    if lanes.iter().all(Option::is_none) {
+        return Vec::new();
+    }
+    lanes
 }
 
 /// q̈ of the followers in `range` from their τ (`tau`, `qdd`: just those followers, range.len()·m).
@@ -233,6 +238,9 @@ fn plants(
     let i0 = range.start;
     let a0 = sys.layout.a_offsets().get(i0).copied().unwrap_or(0);
     let mut applied = [0.0; MAX_DIM];
+    // One law for the range, made each follower's in turn (a copy per follower cost ~30
+    // instructions of a point mass's ~150).
+    let mut law = *stage;
     let mut i = range.start;
     while i < range.end {
         if i.is_multiple_of(LANES)
@@ -266,6 +274,7 @@ fn plants(
                 qdd,
                 &mut acts,
                 &mut applied,
+                &mut law,
             )?;
         }
         i += LANES - i % LANES;
@@ -274,7 +283,7 @@ fn plants(
 }
 
 /// q̈ of follower `i` alone (`tau`, `qdd`: the range's, which starts at follower `i0`, whose
-/// actuator states start at `a0`).
+/// actuator states start at `a0`; `law`: the stage's disturbance law, made follower `i`'s here).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn plant(
@@ -290,6 +299,7 @@ fn plant(
     qdd: &mut [f64],
     acts: &mut Actuation<'_>,
     applied: &mut [f64; MAX_DIM],
+    law: &mut DisturbanceLaw,
 ) -> Result<(), Failure> {
     let m = sys.dim;
     let (Some(model), Some(q), Some(qd)) = (
@@ -319,12 +329,13 @@ fn plant(
         }
         _ => tau,
     };
-    let mut law = dist.for_follower(stage, i);
-    if let Some(Some(current)) = sys.currents.get(i) {
-        law.current = Some(current.at(t));
-    }
+    dist.set_follower_part(law, i);
+    law.current = match sys.currents.get(i) {
+        Some(Some(current)) => Some(current.at(t)),
+        _ => stage.current,
+    };
     model
-        .acceleration(q, qd, tau, &law, qdd)
+        .acceleration(q, qd, tau, law, qdd)
         .map_err(|source| Failure {
             t_secs: t,
             follower: i,
