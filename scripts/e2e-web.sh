@@ -132,7 +132,7 @@ for mode in "${MODES[@]}"; do
             (typeof e.picture === "string" ? `picture ${e.picture}` :
                 `PNG ${e.picture.width}x${e.picture.height}, WebM ${e.video.bytes} bytes ${e.video.width}x${e.video.height}`));
         if (r.bench) console.log(`       bench ${r.bench.followers} ${r.bench.model}, dt ${r.bench.dt_secs} s: ` +
-            `${(r.bench.follower_steps_per_sec / 1e6).toFixed(3)} M follower-steps/s, rtf ${r.bench.real_time_factor.toFixed(3)}`);
+            `${(r.bench.follower_steps_per_sec / 1e6).toFixed(3)} M follower-steps/s, rtf ${r.bench.real_time_factor.toFixed(3)} warm, ${r.bench.cold.real_time_factor.toFixed(3)} cold`);
     ' "$OUT/$mode.json" "${RESULT[$mode]}" || echo "  ${RESULT[$mode]} $mode (no result file)"
 done
 for mode in "${MONKEY[@]}"; do

@@ -108,6 +108,22 @@ export async function waitForStatus(page, pred, what, timeoutMs, errors) {
     throw new CheckFailed(`timed out after ${timeoutMs / 1000} s waiting for ${what}; last status: ${JSON.stringify(status)}`);
 }
 
+/**
+ * page.screenshot, tried once more a second later when Chromium answers "Unable to capture screenshot" (seen once in
+ * a headless WebGPU run, on a page that had drawn and whose text check had passed; the second try is a fresh capture,
+ * so a page that cannot be captured still fails).
+ */
+export async function screenshot(page, opts) {
+    try {
+        return await page.screenshot(opts);
+    } catch (e) {
+        if (!String(e?.message ?? e).includes('Unable to capture screenshot')) throw e;
+        console.error(`screenshot: ${String(e.message).split('\n')[0]}; trying once more`);
+        await sleep(1000);
+        return await page.screenshot(opts);
+    }
+}
+
 /** Count colours in a PNG by decoding it in a blank page (no PNG library needed). */
 export async function analysePng(browser, pngBuffer) {
     const page = await browser.newPage();

@@ -25,7 +25,7 @@ import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import {
     MODE_FLAGS, sleep, CheckFailed, check, launch, newRecordedPage, readStatus, crashText, waitForStatus,
-    analysePng, looksBlank, fmt, options,
+    analysePng, looksBlank, fmt, options, screenshot,
 } from './common.mjs';
 
 function parseArgs(argv) {
@@ -215,7 +215,7 @@ async function run(args) {
         check(!status.last_error, `the app reports an error: ${status.last_error}`);
 
         // 4. Screenshot while running; it must not be blank.
-        const png = await page.screenshot({ path: shotPath });
+        const png = await screenshot(page, { path: shotPath });
         const image = await analysePng(browser, png);
         result.image = image;
         check(!looksBlank(image),
@@ -297,7 +297,7 @@ async function run(args) {
                 `variants out of step with the scenario (t = ${s.sim_time_secs}): ${JSON.stringify(s.variants)}`);
             check(!s.last_error, `Compare mode reports an error: ${s.last_error}`);
             const cmpShot = join(outDir, `${args.label}-compare.png`);
-            const img = await analysePng(browser, await cmp.page.screenshot({ path: cmpShot }));
+            const img = await analysePng(browser, await screenshot(cmp.page, { path: cmpShot }));
             check(!looksBlank(img), `the Compare screenshot looks blank (${cmpShot})`);
             check(cmp.errors.console.length === 0, `console errors in Compare mode:\n  ${cmp.errors.console.join('\n  ')}`);
             check(cmp.errors.page.length === 0, `page errors in Compare mode:\n  ${cmp.errors.page.join('\n  ')}`);
@@ -327,7 +327,7 @@ async function run(args) {
             check(sw.errors.console.length === 0, `console errors while sweeping:\n  ${sw.errors.console.join('\n  ')}`);
             check(sw.errors.page.length === 0, `page errors while sweeping:\n  ${sw.errors.page.join('\n  ')}`);
             const swShot = join(outDir, `${args.label}-sweep.png`);
-            await sw.page.screenshot({ path: swShot });
+            await screenshot(sw.page, { path: swShot });
             result.sweep = {
                 runs: s.sweep.total, wall_secs: s.sweep.wall_secs, runs_per_sec: s.sweep.total / s.sweep.wall_secs,
                 fps_while_sweeping: during.shell_fps, max_frame_gap_ms_while_sweeping: during.max_frame_gap_ms,
@@ -360,7 +360,7 @@ async function run(args) {
             const first = await open(links[0], 'first link');
             check(first.step_index === 2000, `the first link opens at t = 2 s (step 2000), the app is at ${first.step_index}`);
             const linkShot = join(outDir, `${args.label}-link.png`);
-            await lk.page.screenshot({ path: linkShot });
+            await screenshot(lk.page, { path: linkShot });
             await lk.page.evaluate((h) => { window.location.hash = h; }, links[1].slice(1));
             await waitForStatus(lk.page, (x) => x.scenario === 'paper-delay', 'the second link opening', 30_000, lk.errors);
             const second = await open(links[1], 'second link');
@@ -381,7 +381,7 @@ async function run(args) {
             check(bad.errors.console.length === 0 && bad.errors.page.length === 0,
                 `errors after a damaged link:\n  ${[...bad.errors.console, ...bad.errors.page].join('\n  ')}`);
             const badShot = join(outDir, `${args.label}-link-damaged.png`);
-            await bad.page.screenshot({ path: badShot });
+            await screenshot(bad.page, { path: badShot });
             await bad.page.close();
 
             const mini = await newRecordedPage(browser);
@@ -391,7 +391,7 @@ async function run(args) {
             await mini.page.goto(m.href, { waitUntil: 'load', timeout: timeoutMs });
             await waitForStatus(mini.page, (x) => x.frames > 0 && x.seeking === false && x.step_index > 0, 'the embed view', 120_000, mini.errors);
             const miniShot = join(outDir, `${args.label}-embed.png`);
-            const img = await analysePng(browser, await mini.page.screenshot({ path: miniShot }));
+            const img = await analysePng(browser, await screenshot(mini.page, { path: miniShot }));
             check(!looksBlank(img), `the embed screenshot looks blank (${miniShot})`);
             check(mini.errors.console.length === 0, `console errors in the embed view:\n  ${mini.errors.console.join('\n  ')}`);
             await mini.page.close();
@@ -414,7 +414,7 @@ async function run(args) {
             check(shown !== null && shown.includes('WASM_SIMD=0'),
                 `a browser without SIMD128 should see the message naming WASM_SIMD=0, saw: ${shown}`);
             check(old.errors.page.length === 0, `page errors without SIMD128:\n  ${old.errors.page.join('\n  ')}`);
-            await old.page.screenshot({ path: join(outDir, `${args.label}-no-simd.png`) });
+            await screenshot(old.page, { path: join(outDir, `${args.label}-no-simd.png`) });
             await old.page.close();
             result.no_simd_message = shown.split('\n').slice(-1)[0];
         } else {
@@ -497,7 +497,7 @@ async function run(args) {
         if (errors.page.length) result.page_errors = errors.page;
         try {
             const pages = browser.contexts().flatMap((c) => c.pages());
-            if (pages.length) await pages[0].screenshot({ path: shotPath });
+            if (pages.length) await screenshot(pages[0], { path: shotPath });
         } catch { /* the screenshot of a failure is a bonus */ }
     } finally {
         result.console_warnings = errors.warnings;
@@ -543,7 +543,9 @@ if (r.ok) {
         const b = r.bench;
         console.log(`  bench ${b.followers} ${b.model} followers, dt ${b.dt_secs} s, ${b.steps} steps: ` +
             `${fmt(b.wall_secs, 3)} s, ${fmt(b.follower_steps_per_sec / 1e6, 3)} M follower-steps/s, ` +
-            `${fmt(b.ns_per_follower_step, 0)} ns/follower-step, real-time factor ${fmt(b.real_time_factor, 3)}`);
+            `${fmt(b.ns_per_follower_step, 0)} ns/follower-step, real-time factor ${fmt(b.real_time_factor, 3)} ` +
+            `(warm: after ${b.warm_up_steps} steps; cold, the first ${b.steps}: ${fmt(b.cold.ns_per_follower_step, 0)} ns, ` +
+            `${fmt(b.cold.real_time_factor, 3)}x)`);
     }
     console.log(`  screenshot ${r.screenshot} (${r.image.distinct_colours} colours)`);
     if (r.console_warnings.length) console.log(`  ${r.console_warnings.length} console warning(s), see ${r.label}.json`);

@@ -520,9 +520,13 @@ pub fn containment_run_digest_steps(name: &str, steps: u32) -> Result<JsValue, J
 }
 
 /// Time `steps` bare [`crate::sim::Simulation::step`]s (no recording) of a generated swarm of `followers`
-/// plants (`model`: `auv` or `di`) at dt = 1 ms with `performance.now()`, after a short warm-up. Returns
-/// `{model, followers, steps, dt_secs, wall_secs, follower_steps_per_sec, ns_per_follower_step,
-/// real_time_factor}`; the numbers are measurements, for a report, not for assertions.
+/// plants (`model`: `auv` or `di`) at dt = 1 ms with `performance.now()`, twice: cold (straight after
+/// 5 warm-up steps, mostly V8's baseline code) and warm (after stepping on for [`BENCH_WARM_UP_SECS`],
+/// by when V8 has compiled the hot functions with its optimising tier, as in an app that has run
+/// for a few seconds). Returns `{model, followers, steps, dt_secs, wall_secs,
+/// follower_steps_per_sec, ns_per_follower_step, real_time_factor}` of the warm run, with `cold:
+/// {wall_secs, ns_per_follower_step, real_time_factor}` and `warm_up_steps`; the numbers are
+/// measurements, for a report, not for assertions.
 ///
 /// # Errors
 /// An unknown model, zero followers or steps, no performance clock, or a diverged step.
@@ -548,22 +552,31 @@ pub fn containment_bench(model: &str, followers: u32, steps: u32) -> Result<JsVa
         sim.step()
             .map_err(|e| format!("containment_bench: step {} failed: {e}", sim.step_index()))
     };
+    let timed = |sim: &mut crate::sim::Simulation| -> Result<f64, String> {
+        let start_ms = performance.now();
+        for _ in 0..steps {
+            step(sim)?;
+        }
+        Ok((performance.now() - start_ms) / 1000.0)
+    };
     for _ in 0..WARM_UP_STEPS {
         step(&mut sim)?;
     }
-    let start_ms = performance.now();
-    for _ in 0..steps {
+    let cold_secs = timed(&mut sim)?;
+    // Step on until the optimising tier has had its time (bounded in steps for a slow page).
+    let warm_up_start_ms = performance.now();
+    let mut warm_up_steps = 0u32;
+    while performance.now() - warm_up_start_ms < BENCH_WARM_UP_SECS * 1000.0
+        && warm_up_steps < 50 * steps
+    {
         step(&mut sim)?;
+        warm_up_steps += 1;
     }
-    let wall_secs = (performance.now() - start_ms) / 1000.0;
+    let wall_secs = timed(&mut sim)?;
     let follower_steps = f64::from(followers) * f64::from(steps);
     // A clock coarser than the run reads 0: report infinity rather than divide by zero silently.
-    let per_sec = |x: f64| {
-        if wall_secs > 0.0 {
-            x / wall_secs
-        } else {
-            f64::INFINITY
-        }
+    let per_sec = |x: f64, secs: f64| {
+        if secs > 0.0 { x / secs } else { f64::INFINITY }
     };
     let report = serde_json::json!({
         "model": model,
@@ -571,12 +584,24 @@ pub fn containment_bench(model: &str, followers: u32, steps: u32) -> Result<JsVa
         "steps": steps,
         "dt_secs": DT_SECS,
         "wall_secs": wall_secs,
-        "follower_steps_per_sec": per_sec(follower_steps),
+        "follower_steps_per_sec": per_sec(follower_steps, wall_secs),
         "ns_per_follower_step": wall_secs * 1e9 / follower_steps,
-        "real_time_factor": per_sec(f64::from(steps) * DT_SECS),
+        "real_time_factor": per_sec(f64::from(steps) * DT_SECS, wall_secs),
+        "warm_up_steps": WARM_UP_STEPS + steps + warm_up_steps,
+        "cold": {
+            "wall_secs": cold_secs,
+            "ns_per_follower_step": cold_secs * 1e9 / follower_steps,
+            "real_time_factor": per_sec(f64::from(steps) * DT_SECS, cold_secs),
+        },
     });
     to_js_object(&report)
 }
+
+/// Wall time [`containment_bench`] steps on between its cold and its warm measurement: V8 compiles
+/// hot wasm functions with its optimising tier in the background, and on this 2-core machine the
+/// bare stepping of 1,000 AUVs ran 1.5-1.7x faster once it had (node 20: 934-976 ns per
+/// follower-step in the baseline tier, 564-611 with `--no-liftoff`, `web/wasm-bench.mjs`).
+const BENCH_WARM_UP_SECS: f64 = 2.0;
 
 fn named_scenario(name: &str) -> Result<crate::sim::Scenario, String> {
     crate::digest::named_scenario(name).ok_or_else(|| {
