@@ -172,114 +172,77 @@ macro_rules! by_dim {
     };
 }
 
-/// Round 1 for the followers in `range`: e1 (eq. 3), ė1 and each law's message (`stride` numbers
-/// per follower).
-pub fn messages(
-    topology: &Topology,
-    laws: &[Law],
-    x: &NetworkState<'_>,
-    range: Range<usize>,
-    stride: usize,
-    out: MessagesMut<'_>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (checked just above).
-        return unsafe { messages_avx2(topology, laws, x, range, stride, out) };
-    }
-    messages_any(topology, laws, x, range, stride, out)
+// A round as a public function that runs its body compiled for AVX2 where the CPU has it, and as
+// compiled for the baseline otherwise. With AVX2 an AUV's 6-vectors take one 4-wide and one 2-wide
+// operation instead of three 2-wide ones; the IEEE operations and their order are the same (AVX2
+// brings no FMA), so the bits do not depend on the CPU.
+macro_rules! avx2_where_present {
+    ($(#[$doc:meta])* pub fn $name:ident, $avx2:ident ($($arg:ident: $ty:ty),*) $body:block) => {
+        $(#[$doc])*
+        pub fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above).
+                return unsafe { $avx2($($arg),*) };
+            }
+            $body
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2($($arg: $ty),*) $body
+    };
 }
 
-/// [`messages`] compiled for AVX2 (an AUV's 6-vectors in one 4-wide and one 2-wide operation
-/// instead of three 2-wide ones). The same IEEE operations in the same order: AVX2 brings no
-/// FMA, so the bits are those of the SSE2 build.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn messages_avx2(
-    topology: &Topology,
-    laws: &[Law],
-    x: &NetworkState<'_>,
-    range: Range<usize>,
-    stride: usize,
-    out: MessagesMut<'_>,
-) {
-    messages_any(topology, laws, x, range, stride, out)
-}
-
-#[inline(always)]
-fn messages_any(
-    topology: &Topology,
-    laws: &[Law],
-    x: &NetworkState<'_>,
-    range: Range<usize>,
-    stride: usize,
-    out: MessagesMut<'_>,
-) {
-    // Instant channels (every preset's default) get a loop of their own, the channel branch
-    // compiled out of it.
-    if x.received.is_some() {
-        by_dim!(
-            x.dim,
-            messages_fixed::<M, true>(topology, laws, x, range, stride, out)
-        );
-    } else {
-        by_dim!(
-            x.dim,
-            messages_fixed::<M, false>(topology, laws, x, range, stride, out)
-        );
+avx2_where_present! {
+    /// Round 1 for the followers in `range`: e1 (eq. 3), ė1 and each law's message (`stride`
+    /// numbers per follower).
+    pub fn messages, messages_avx2(
+        topology: &Topology,
+        laws: &[Law],
+        x: &NetworkState<'_>,
+        range: Range<usize>,
+        stride: usize,
+        out: MessagesMut<'_>
+    ) {
+        // Instant channels (every preset's default) get a loop of their own, the channel branch
+        // compiled out of it.
+        if x.received.is_some() {
+            by_dim!(
+                x.dim,
+                messages_fixed::<M, true>(topology, laws, x, range, stride, out)
+            );
+        } else {
+            by_dim!(
+                x.dim,
+                messages_fixed::<M, false>(topology, laws, x, range, stride, out)
+            );
+        }
     }
 }
 
-/// Round 2 for the followers in `range`: τ_i and ż_i from own and follower neighbours' messages.
-pub fn inputs(
-    topology: &Topology,
-    laws: &[Law],
-    x: &NetworkState<'_>,
-    r1: &Round1<'_>,
-    range: Range<usize>,
-    out: InputsMut<'_>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (checked just above).
-        return unsafe { inputs_avx2(topology, laws, x, r1, range, out) };
-    }
-    inputs_any(topology, laws, x, r1, range, out)
-}
-
-/// [`inputs`] compiled for AVX2 (see [`messages_avx2`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn inputs_avx2(
-    topology: &Topology,
-    laws: &[Law],
-    x: &NetworkState<'_>,
-    r1: &Round1<'_>,
-    range: Range<usize>,
-    out: InputsMut<'_>,
-) {
-    inputs_any(topology, laws, x, r1, range, out)
-}
-
-#[inline(always)]
-fn inputs_any(
-    topology: &Topology,
-    laws: &[Law],
-    x: &NetworkState<'_>,
-    r1: &Round1<'_>,
-    range: Range<usize>,
-    out: InputsMut<'_>,
-) {
-    if r1.received.is_some() {
-        by_dim!(
-            x.dim,
-            inputs_fixed::<M, true>(topology, laws, x, r1, range, out)
-        );
-    } else {
-        by_dim!(
-            x.dim,
-            inputs_fixed::<M, false>(topology, laws, x, r1, range, out)
-        );
+avx2_where_present! {
+    /// Round 2 for the followers in `range`: τ_i and ż_i from own and follower neighbours'
+    /// messages.
+    pub fn inputs, inputs_avx2(
+        topology: &Topology,
+        laws: &[Law],
+        x: &NetworkState<'_>,
+        r1: &Round1<'_>,
+        range: Range<usize>,
+        out: InputsMut<'_>
+    ) {
+        if r1.received.is_some() {
+            by_dim!(
+                x.dim,
+                inputs_fixed::<M, true>(topology, laws, x, r1, range, out)
+            );
+        } else {
+            by_dim!(
+                x.dim,
+                inputs_fixed::<M, false>(topology, laws, x, r1, range, out)
+            );
+        }
     }
 }
 
