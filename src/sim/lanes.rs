@@ -5,11 +5,13 @@
 //! the four-lane instance evaluates four followers of that model with the same operations in the
 //! same order in every lane. IEEE add, subtract, multiply, divide, negate and `abs` are exact per
 //! lane (Rust never fuses a multiply and an add on its own), and sines and cosines are `libm`'s:
-//! its own kernel polynomials on four lanes at once where every lane is within ±π/4, `libm`
-//! itself lane by lane elsewhere. So a batch gives each follower the bits its scalar evaluation
-//! gives, and the golden digests do not depend on the batching. The lanes are plain arrays that
-//! the compiler vectorises (one AVX operation per `F64x4` operation where the caller is compiled
-//! for AVX2, two SSE2 ones otherwise), with no crate or intrinsics between.
+//! its own kernel polynomials on four lanes at once where every lane is within ±π/4, its argument
+//! reduction and kernels on four lanes in AVX2 beyond (`sincos_avx2`), and `libm` itself lane by
+//! lane for its rare paths or without AVX2. So a batch gives each follower the bits its scalar
+//! evaluation gives, and the golden digests do not depend on the batching. The lanes are plain
+//! arrays that the compiler vectorises (one AVX operation per `F64x4` operation where the caller
+//! is compiled for AVX2, two SSE2 ones otherwise), with no crate or intrinsics between; only
+//! `sincos_avx2` is written in intrinsics (as arrays, LLVM compiled it lane by lane).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -118,7 +120,9 @@ impl Real for F64x4 {
     }
     /// When every lane is within ±π/4 (and not tiny), libm's own kernels for that range run on
     /// all four lanes at once, written as libm writes them (`k_sin(x, 0, 0)`, `k_cos(x, 0)` of
-    /// libm 0.2, from FreeBSD's msun), so the bits are libm's; otherwise libm, lane by lane.
+    /// libm 0.2, from FreeBSD's msun), so the bits are libm's. Otherwise, where the CPU has AVX2,
+    /// [`sincos_avx2`], which also reduces the argument as libm does; elsewhere libm, lane by
+    /// lane.
     #[inline(always)]
     fn sincos(self) -> (Self, Self) {
         if self.0.iter().all(|x| {
@@ -126,6 +130,11 @@ impl Real for F64x4 {
             (0x3e46_a09e..=0x3fe9_21fb).contains(&ix)
         }) {
             return (k_sin(self), k_cos(self));
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { sincos_avx2::sincos(self) };
         }
         let [a, b, c, d] = self.0.map(libm::sincos);
         (Self([a.0, b.0, c.0, d.0]), Self([a.1, b.1, c.1, d.1]))
@@ -177,6 +186,9 @@ fn k_cos(x: F64x4) -> F64x4 {
     let w = one - hz;
     w + (((one - w) - hz) + (z * r - x * y))
 }
+
+#[cfg(target_arch = "x86_64")]
+mod sincos_avx2;
 
 /// `M x` for a 6×6 `M` stored by columns, summed as nalgebra's `Matrix6 * Vector6` sums
 /// (`y = M₀ x₀`, then `y += Mⱼ xⱼ` column by column), so the bits match it.
@@ -253,8 +265,9 @@ mod tests {
         assert!(!F64x4::from_fn(|l| [1.0, 0.5, f64::NAN, -0.1][l]).any_abs_below(0.01));
     }
 
-    /// The four-lane kernels give libm's bits wherever they run: over ±π/4 densely, at its ends
-    /// and next to the tiny-argument cut, and mixed with lanes that go to libm itself.
+    /// The four-lane sines and cosines give libm's bits for every argument: over ±π/4 densely, at
+    /// its ends and next to the tiny-argument cut, past it on each of `rem_pio2`'s paths and their
+    /// ends, and with lanes of different paths in one batch.
     #[test]
     fn sincos_lanes_give_libms_bits() {
         let quarter = std::f64::consts::FRAC_PI_4;
@@ -280,6 +293,41 @@ mod tests {
             f64::INFINITY,
         ]);
         xs.extend(numbers(12, 4000).iter().map(|v| v * 1e-2));
+        // Past ±π/4, every path of `rem_pio2`: its fixed multiples, `medium` with one round and
+        // with more (next to multiples of π/2), the ends of each branch, huge arguments.
+        xs.extend(numbers(13, 200_000).iter().map(|v| v * 1e-4 * 20.0));
+        xs.extend(numbers(14, 40_000).iter().map(|v| v * 1e-4 * 2e6));
+        xs.extend((0..100_000).map(|k| -8.0 + 16.0 * k as f64 / 100_000.0));
+        for k in 1..2000 {
+            let b = (k as f64 * std::f64::consts::FRAC_PI_2).to_bits();
+            xs.extend((b - 3..b + 3).flat_map(|u| [f64::from_bits(u), -f64::from_bits(u)]));
+        }
+        for hi in [
+            0x3fe9_21fb_u64,
+            0x4002_d97c,
+            0x400f_6a7a,
+            0x4012_d97c,
+            0x4015_fdbc,
+            0x4019_21fb,
+            0x401c_463b,
+            0x4139_21fb,
+        ] {
+            for b in [
+                (hi << 32) - 7,
+                hi << 32,
+                (hi << 32) | 0x8000_0000,
+                (hi << 32) | 0xffff_ffff,
+            ] {
+                for u in b - 3..b + 4 {
+                    xs.extend([f64::from_bits(u), -f64::from_bits(u)]);
+                }
+            }
+        }
+        xs.extend([1e7, -3e9, 1e300, f64::NEG_INFINITY, 5e-324, -0.0, 0.3]);
+        // The same numbers again in other company, so that lanes of different paths meet.
+        let n = xs.len();
+        let mixed: Vec<f64> = (0..n).map(|k| xs[(k * 7919) % n]).collect();
+        xs.extend(mixed);
         for c in xs.chunks_exact(4) {
             let (s, co) = F64x4::from_fn(|l| c[l]).sincos();
             for (l, &x) in c.iter().enumerate() {
