@@ -104,6 +104,13 @@ impl Auv {
         if th.abs() > std::f64::consts::PI {
             return None;
         }
+        // Called for every follower at every step: far inside the band the answer is None
+        // without the two cosines. Below limit − 10⁻⁶ rad (< 90°), cos θ exceeds cos(limit) by at
+        // least 10⁻⁶·sin(limit − 10⁻⁶), far more than libm's rounding of either, so the test
+        // below would say None too.
+        if limit_deg < 90.0 && th.abs() < limit_deg.to_radians() - 1e-6 {
+            return None;
+        }
         let c = libm::cos(th).abs();
         (c < libm::cos(limit_deg.to_radians())).then(|| {
             (

@@ -337,6 +337,41 @@ fn el_mdot_minus_2c_is_skew_symmetric_along_a_trajectory() {
     assert_eq!(checked, 19);
 }
 
+/// The guard fires exactly where |cos θ| < cos(limit), with that |cos θ| as its margin: also next
+/// to the limits and their mirror images past 90°, where its shortcut around the cosines ends.
+#[test]
+fn pitch_guard_is_the_cosine_test() {
+    let mut thetas: Vec<f64> = (0..=200_000)
+        .map(|k| -3.2 + 6.4 * k as f64 / 200_000.0)
+        .collect();
+    for deg in [
+        PITCH_LIMIT_DEG,
+        PITCH_BLAME_DEG,
+        180.0 - PITCH_LIMIT_DEG,
+        180.0 - PITCH_BLAME_DEG,
+    ] {
+        let r = deg.to_radians();
+        for edge in [r, r - 1e-6] {
+            let b = edge.to_bits();
+            thetas
+                .extend((b - 3000..b + 3000).flat_map(|u| [f64::from_bits(u), -f64::from_bits(u)]));
+        }
+    }
+    for limit in [PITCH_LIMIT_DEG, PITCH_BLAME_DEG] {
+        for &th in &thetas {
+            let want = (th.abs() <= std::f64::consts::PI)
+                .then(|| libm::cos(th).abs())
+                .filter(|&c| c < libm::cos(limit.to_radians()));
+            let got = Auv::pitch_guard(&[0.0, 0.0, 0.0, 0.0, th, 0.0], limit).map(|(c, _)| c);
+            assert_eq!(
+                got.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "θ = {th:e}, limit {limit}°"
+            );
+        }
+    }
+}
+
 #[test]
 fn pitch_at_90_degrees_is_an_error_never_nan() {
     // Property: θ = ±90° (and within PITCH_COS_MIN of it) returns PitchSingularity, and θ = 89° is finite.
