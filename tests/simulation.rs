@@ -101,11 +101,14 @@ fn same_seed_gives_identical_results() {
 #[test]
 #[cfg(feature = "parallel")]
 fn thread_count_does_not_change_the_bits() {
-    for model in [
-        presets::SwarmModel::Auv,
-        presets::SwarmModel::DoubleIntegrator,
+    for (model, n) in [
+        (presets::SwarmModel::Auv, 1_600),
+        (presets::SwarmModel::DoubleIntegrator, 3_100),
     ] {
-        let s = presets::swarm(700, model, 3);
+        let s = presets::swarm(n, model, 3);
+        // Big enough that each stage, the integrator's sums and the checks after a step are
+        // spread over the threads.
+        assert!(n * s.dim >= containment::sim::PARALLEL_MIN_COORDS);
         let go = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

@@ -1,12 +1,20 @@
 //! Classic fixed-step fourth-order Runge–Kutta, separate from the problem it integrates
 //! (diffsol's split): the problem writes its derivative in place, the method owns its stages.
 
+use super::parallel::over_pieces;
+
 /// A first-order system ẋ = f(t, x) whose derivative may fail.
 pub trait OdeSystem {
     /// Why a derivative could not be evaluated.
     type Error;
     /// Write f(t, x) into `dx`.
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error>;
+
+    /// Whether the method's state-long updates are large enough to spread over threads (the bits
+    /// are the same either way).
+    fn threads(&self) -> bool {
+        false
+    }
 }
 
 /// RK4 stage buffers, reused across steps so stepping never allocates.
@@ -43,10 +51,13 @@ impl Rk4 {
         let xs = &mut self.x_stage;
         // Zipped loops: no bounds checks, so the combinations vectorise; each element's
         // arithmetic is the same expression in the same order as written out per index.
+        let threads = sys.threads();
         let stage = |xs: &mut [f64], h: f64, k: &[f64]| {
-            for ((xs, &x), &k) in xs.iter_mut().zip(x).zip(k) {
-                *xs = x + h * k;
-            }
+            over_pieces(threads, xs, |at, xs| {
+                for ((xs, &x), &k) in xs.iter_mut().zip(&x[at..]).zip(&k[at..]) {
+                    *xs = x + h * k;
+                }
+            });
         };
         sys.rhs(t, x, k1)?;
         stage(xs, 0.5 * dt, k1);
@@ -56,15 +67,18 @@ impl Rk4 {
         stage(xs, dt, k3);
         sys.rhs(t + dt, xs, k4)?;
         let h = dt / 6.0;
-        for ((((xn, &x), &a), &b), (&c, &d)) in x_next
-            .iter_mut()
-            .zip(x)
-            .zip(k1.iter())
-            .zip(k2.iter())
-            .zip(k3.iter().zip(k4.iter()))
-        {
-            *xn = x + h * (a + 2.0 * b + 2.0 * c + d);
-        }
+        let (k1, k2, k3, k4) = (&*k1, &*k2, &*k3, &*k4);
+        over_pieces(threads, x_next, |at, x_next| {
+            for ((((xn, &x), &a), &b), (&c, &d)) in x_next
+                .iter_mut()
+                .zip(&x[at..])
+                .zip(&k1[at..])
+                .zip(&k2[at..])
+                .zip(k3[at..].iter().zip(&k4[at..]))
+            {
+                *xn = x + h * (a + 2.0 * b + 2.0 * c + d);
+            }
+        });
         Ok(())
     }
 }

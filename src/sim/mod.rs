@@ -31,6 +31,8 @@ pub mod scenario;
 pub mod simulation;
 pub mod validate;
 
+#[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+pub use parallel::PARALLEL_MIN_COORDS;
 pub use run::Run;
 pub use scenario::Scenario;
 pub use simulation::{SimError, Simulation, Snapshot};

@@ -10,7 +10,7 @@ use std::ops::Range;
 /// hand-offs cost: measured on 2 cores (`cargo bench --bench sim`), 1,000 3-D point masses ran
 /// 0.79× as fast on 2 threads and 5,000 AUVs 1.5× as fast.
 #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
-const PARALLEL_MIN_COORDS: usize = 9_000;
+pub const PARALLEL_MIN_COORDS: usize = 9_000;
 
 /// Followers per parallel work item: large enough to amortise a hand-off, small enough to balance.
 pub const PARALLEL_CHUNK: usize = 64;
@@ -24,6 +24,47 @@ pub fn parallel(coords: usize) -> bool {
         let _ = coords;
         false
     }
+}
+
+/// Numbers per piece when a state-long vector update is spread over threads ([`over_pieces`]).
+#[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+const PIECE: usize = 8_192;
+
+/// Run `f(start, piece)` over `out` cut into pieces of [`PIECE`] numbers (`start`: where the
+/// piece begins in `out`) over threads when `threads`, or once over all of `out`. For elementwise
+/// updates (the integrator's stage sums), so the bits do not depend on the split.
+pub fn over_pieces(threads: bool, out: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+    if threads {
+        use rayon::prelude::*;
+        out.par_chunks_mut(PIECE)
+            .enumerate()
+            .for_each(|(k, piece)| f(k * PIECE, piece));
+        return;
+    }
+    let _ = threads;
+    f(0, out);
+}
+
+/// `f` over `0..n` cut into ranges of `per`, over threads (native builds with the `parallel`
+/// feature; in turn otherwise), its results in the ranges' order.
+pub fn map_ranges<T: Send>(
+    n: usize,
+    per: usize,
+    f: impl Fn(Range<usize>) -> T + Sync + Send,
+) -> Vec<T> {
+    let per = per.max(1);
+    let range = move |k: usize| k * per..((k + 1) * per).min(n);
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+    {
+        use rayon::prelude::*;
+        (0..n.div_ceil(per))
+            .into_par_iter()
+            .map(|k| f(range(k)))
+            .collect()
+    }
+    #[cfg(not(all(feature = "parallel", not(target_arch = "wasm32"))))]
+    (0..n.div_ceil(per)).map(|k| f(range(k))).collect()
 }
 
 /// How a per-follower buffer is laid out: a fixed stride, or offsets (F + 1 entries).

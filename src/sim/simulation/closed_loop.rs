@@ -64,6 +64,10 @@ impl OdeSystem for Plant<'_> {
         let net = self.net.as_deref_mut().map(|n| (n, stage));
         rhs(self.sys, self.dist, t, x, dx, self.scratch, net)
     }
+
+    fn threads(&self) -> bool {
+        parallel(self.sys.models.len() * self.sys.dim)
+    }
 }
 
 /// dx/dt at (t, x): q̇ → dq, the controller's rounds → dz, plants → dq̇.
@@ -115,7 +119,6 @@ pub(super) fn rhs(
     };
     let (dq, dqd, dz, da) = sys.layout.split4_mut(dx);
     let actuator_state = sys.layout.split4(x).3;
-    dq.copy_from_slice(qd);
     let stage = match scratch_disturbance {
         Some((at, law)) if *at == t.to_bits() => *law,
         _ => {
@@ -126,15 +129,22 @@ pub(super) fn rhs(
     };
     let stride = sig.message_stride;
     let threads = parallel(nf * m);
-    let _ = over_followers::<std::convert::Infallible, 3>(
+    let _ = over_followers::<std::convert::Infallible, 4>(
         nf,
         threads,
         [
+            (dq, Slots::Stride(m)),
             (&mut sig.e1, Slots::Stride(m)),
             (&mut sig.e1_dot, Slots::Stride(m)),
             (&mut sig.messages, Slots::Stride(stride)),
         ],
-        |range, [e1, e1_dot, messages]| {
+        |range, [dq, e1, e1_dot, messages]| {
+            // q̇ → dq here, so that this copy too is spread over the threads.
+            if let Some(own) = qd.get(range.start * m..range.end * m)
+                && own.len() == dq.len()
+            {
+                dq.copy_from_slice(own);
+            }
             let out = MessagesMut {
                 e1,
                 e1_dot,

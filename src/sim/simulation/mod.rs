@@ -7,9 +7,11 @@
 //! per frame; the CLI in a loop. Laws and edges can be replaced between steps without touching
 //! the integrated state.
 
+mod checks;
 mod closed_loop;
 mod edit;
 
+use self::checks::closest_guard;
 use self::closed_loop::{Plant, fill_leaders, rhs};
 use super::actuator::Actuator;
 use super::breakdown::{self, Breakdown};
@@ -600,44 +602,8 @@ impl Simulation {
         };
         self.rk4
             .step(&mut plant, t, self.dt, &self.x, &mut self.x_stage)?;
-        let t_next = t + self.dt;
-        if let Some((i, source)) = closest_guard(&self.sys, &self.x_stage, Guard::Stop) {
-            return Err(Failure {
-                t_secs: t_next,
-                follower: i,
-                kind: FailureKind::Model(source),
-            });
-        }
-        // A blown-up stage can leave non-finite values or finite garbage (an AUV's |θ| ≫ π, which
-        // the guard above ignores so that it does not blame the wrong vehicle).
-        let layout = &self.sys.layout;
-        if let Some(bad) = self.x_stage.iter().position(|v| !v.is_finite()) {
-            let (follower, part) = layout.locate(bad);
-            return Err(Failure {
-                t_secs: t_next,
-                follower,
-                kind: FailureKind::Diverged(
-                    [
-                        "configuration q is not finite",
-                        "velocity q̇ is not finite",
-                        "controller state ν is not finite",
-                        "actuator state τ is not finite",
-                    ][part.min(3)],
-                ),
-            });
-        }
-        let (q, _, _) = layout.split(&self.x_stage);
-        let m = self.sys.dim;
-        if let Some((follower, what)) = self.sys.models.iter().enumerate().find_map(|(i, model)| {
-            model
-                .garbage(q.get(i * m..(i + 1) * m)?)
-                .map(|what| (i, what))
-        }) {
-            return Err(Failure {
-                t_secs: t_next,
-                follower,
-                kind: FailureKind::Diverged(what),
-            });
+        if let Some(failure) = checks::after_step(&self.sys, &self.x_stage, t + self.dt) {
+            return Err(failure);
         }
         std::mem::swap(&mut self.x, &mut self.x_stage);
         self.step_index += 1;
@@ -702,18 +668,4 @@ impl Simulation {
     pub fn channel_state_bytes(&self) -> usize {
         self.net.bytes()
     }
-}
-
-/// The follower past its model's guard at `level` that is closest to its singularity, with the error.
-fn closest_guard(sys: &System, x: &[f64], level: Guard) -> Option<(usize, ModelError)> {
-    let m = sys.dim;
-    sys.models
-        .iter()
-        .enumerate()
-        .filter_map(|(i, model)| {
-            let (margin, e) = model.guard(x.get(i * m..(i + 1) * m)?, level)?;
-            Some((i, margin, e))
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(i, _, e)| (i, e))
 }
