@@ -7,10 +7,13 @@ use std::ops::Range;
 
 /// Networks with at least this many follower coordinates (F·m) spread each RK4 stage over threads
 /// (native builds with the `parallel` feature). Smaller ones run faster on one thread than the
-/// hand-offs cost: measured on 2 cores (`cargo bench --bench sim`), 1,000 3-D point masses ran
-/// 0.79× as fast on 2 threads and 5,000 AUVs 1.5× as fast.
+/// hand-offs cost. Measured on 2 cores (`cargo bench --bench sim`): while only the rounds were
+/// spread, 1,000 3-D point masses ran 0.79× as fast on 2 threads and 5,000 AUVs 1.5× as fast
+/// (the threshold was 9,000). With the integrator's sums and the checks spread too, a build with
+/// the threshold at 1,500 ran 1,000 AUVs (6,000 coordinates) 1.3–1.6× as fast on two threads
+/// (153–194 vs 244–302 ns per follower-step, three runs) and 1,000 point masses (3,000) 1.1–1.8×.
 #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
-pub const PARALLEL_MIN_COORDS: usize = 9_000;
+pub const PARALLEL_MIN_COORDS: usize = 6_000;
 
 /// Followers per parallel work item: large enough to amortise a hand-off, small enough to balance.
 pub const PARALLEL_CHUNK: usize = 64;
