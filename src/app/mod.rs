@@ -490,11 +490,12 @@ impl ContainmentApp {
             return;
         }
         let speed = self.settings.speed;
+        let (stepper, run) = (&mut self.stepper, &mut self.run);
         let out = if self.compare.is_active() {
-            let mut both = self.compare.lockstep(&mut self.run);
-            self.stepper.advance(&mut both, real_dt, speed, elapsed)
+            let mut both = self.compare.lockstep(run);
+            stepper::on_stepping_threads(|| stepper.advance(&mut both, real_dt, speed, elapsed))
         } else {
-            self.stepper.advance(&mut self.run, real_dt, speed, elapsed)
+            stepper::on_stepping_threads(|| stepper.advance(run, real_dt, speed, elapsed))
         };
         if let Some(e) = out.error {
             self.stopped_with(e);

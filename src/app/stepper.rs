@@ -6,6 +6,32 @@
 use crate::sim::{Run, SimError};
 use serde::{Deserialize, Serialize};
 
+/// `f` on the app's stepping threads. Natively with the `parallel` feature that is a pool of every
+/// core but one: the renderer keeps working on the last frame while the next one steps (a
+/// software renderer on all cores), and a stage spread over threads waits for its slowest part,
+/// so a stage that needs a core the renderer holds stalls. Under Xvfb on 2 cores (lavapipe), 1,000
+/// AUVs at speed `max` advanced 5.3 s in 25 s with the global pool's two threads and 7.9 s on one.
+/// Elsewhere, the calling thread.
+pub fn on_stepping_threads<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    #[cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
+    {
+        static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+        let pool = POOL.get_or_init(|| {
+            let n = std::thread::available_parallelism()
+                .map_or(1, |n| n.get().saturating_sub(1).max(1));
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .thread_name(|i| format!("stepping-{i}"))
+                .build()
+                .ok()
+        });
+        if let Some(pool) = pool {
+            return pool.install(f);
+        }
+    }
+    f()
+}
+
 /// Something stepped at a fixed dt: one run, or a comparison's runs in lockstep.
 pub trait Steps {
     /// The fixed step [s].
