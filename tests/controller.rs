@@ -191,3 +191,84 @@ fn check_source(src: &str) {
         );
     }
 }
+
+/// A network large enough for the rounds to prefetch its far senders (the swarm's chords) gives
+/// the same bits evaluated over all followers at once as one follower at a time, and its e1 is
+/// eq. (3)'s sum as `controller::errors` forms it.
+#[test]
+fn large_network_rounds_match_follower_by_follower() {
+    let n = containment::sim::graph::FAR_MIN_FOLLOWERS + 500;
+    let mut fe: Vec<_> = (0..n).map(|i| (i, (i + 1) % n, 1.0)).collect();
+    fe.extend((0..n / 10).map(|k| (10 * k, (10 * k * 37 + n / 3) % n, 0.7)));
+    fe.retain(|&(a, b, _)| a != b);
+    let t = Topology::new(2, n, &fe, &[(0, 0, 1.0), (1, n / 2, 2.0)]);
+    assert!(!t.far_arcs().is_empty());
+    let laws: Vec<Law> = gains(n).into_iter().map(Law::Paper).collect();
+    let wave = |k: usize, a: f64| -> Vec<f64> {
+        (0..k)
+            .map(|j| a * ((j * 7 + 3) % 11) as f64 - 2.0)
+            .collect()
+    };
+    let (q, qd, nu, lq, lqd) = (
+        wave(2 * n, 0.31),
+        wave(2 * n, 0.17),
+        wave(2 * n, 0.05),
+        wave(4, 0.9),
+        wave(4, 0.2),
+    );
+    let offsets: Vec<usize> = (0..=n).map(|i| 2 * i).collect();
+    let x = NetworkState {
+        dim: 2,
+        q: &q,
+        qd: &qd,
+        z: &nu,
+        z_offsets: &offsets,
+        leader_q: &lq,
+        leader_qd: &lqd,
+        received: None,
+    };
+    let stride = controller::message_stride(&laws, 2);
+    let mut all = ControllerSignals::new(n, 2, stride, 2 * n);
+    controller::evaluate(&t, &laws, &x, &mut all);
+    let mut one = ControllerSignals::new(n, 2, stride, 2 * n);
+    for i in 0..n {
+        let e = controller::errors::<2>(&t, &x, i);
+        assert_eq!(all.e1[2 * i..2 * i + 2], e.e1, "e1 of follower {i}");
+        controller::messages(
+            &t,
+            &laws,
+            &x,
+            i..i + 1,
+            stride,
+            controller::MessagesMut {
+                e1: &mut one.e1[2 * i..2 * i + 2],
+                e1_dot: &mut one.e1_dot[2 * i..2 * i + 2],
+                messages: &mut one.messages[stride * i..stride * (i + 1)],
+            },
+        );
+    }
+    let r1 = controller::Round1 {
+        e1: &one.e1,
+        e1_dot: &one.e1_dot,
+        messages: &one.messages,
+        stride,
+        received: None,
+    };
+    for i in 0..n {
+        controller::inputs(
+            &t,
+            &laws,
+            &x,
+            &r1,
+            i..i + 1,
+            controller::InputsMut {
+                tau: &mut one.tau[2 * i..2 * i + 2],
+                z_dot: &mut one.z_dot[2 * i..2 * i + 2],
+            },
+        );
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&all.messages), bits(&one.messages));
+    assert_eq!(bits(&all.tau), bits(&one.tau));
+    assert_eq!(bits(&all.z_dot), bits(&one.z_dot));
+}

@@ -145,3 +145,36 @@ fn large_network_weights_have_unit_row_sums() {
         assert!(w.row(i).iter().all(|&x| x > -1e-10));
     }
 }
+
+/// The far arcs the controller's rounds prefetch: exactly the follower arcs whose sender is more
+/// than `NEAR` followers from its receiver, in receiver order, and none for small networks.
+#[test]
+fn far_arcs_are_the_distant_arcs_in_receiver_order() {
+    use containment::sim::graph::{FAR_MIN_FOLLOWERS, NEAR};
+    let ring = |n: usize| -> Vec<(usize, usize, f64)> {
+        let mut e: Vec<_> = (0..n).map(|i| (i, (i + 1) % n, 1.0)).collect();
+        // Chords across the ring, some within NEAR of each other.
+        e.extend((0..n / 7).map(|k| (7 * k, (7 * k * 31 + n / 2) % n, 0.5)));
+        e.retain(|&(a, b, _)| a != b);
+        e
+    };
+    let n = FAR_MIN_FOLLOWERS + 100;
+    let t = Topology::new(1, n, &ring(n), &[(0, 0, 1.0)]);
+    let expected: Vec<(u32, u32)> = (0..n)
+        .flat_map(|i| {
+            let t = &t;
+            t.follower_neighbors(i)
+                .iter()
+                .filter(move |&&(j, _)| i.abs_diff(j) > NEAR)
+                .map(move |&(j, _)| (i as u32, j as u32))
+        })
+        .collect();
+    assert!(expected.len() > n / 10, "the test graph has far arcs");
+    assert_eq!(t.far_arcs(), &expected[..]);
+    assert!(t.far_arcs().windows(2).all(|w| w[0].0 <= w[1].0));
+    // Edges switched off keep their place (weight 0), so their arcs stay listed.
+    assert_eq!(t.with_edges_down(|e| e % 2 == 0).far_arcs(), &expected[..]);
+    let small = FAR_MIN_FOLLOWERS - 1;
+    let t = Topology::new(1, small, &ring(small), &[(0, 0, 1.0)]);
+    assert!(t.far_arcs().is_empty());
+}

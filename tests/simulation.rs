@@ -103,12 +103,16 @@ fn same_seed_gives_identical_results() {
 fn thread_count_does_not_change_the_bits() {
     for (model, n) in [
         (presets::SwarmModel::Auv, 1_600),
-        (presets::SwarmModel::DoubleIntegrator, 3_100),
+        (presets::SwarmModel::DoubleIntegrator, 4_400),
     ] {
         let s = presets::swarm(n, model, 3);
         // Big enough that each stage, the integrator's sums and the checks after a step are
-        // spread over the threads.
+        // spread over the threads (and, for the point masses, that the rounds prefetch their
+        // far senders).
         assert!(n * s.dim >= containment::sim::PARALLEL_MIN_COORDS);
+        if matches!(model, presets::SwarmModel::DoubleIntegrator) {
+            assert!(n >= containment::sim::graph::FAR_MIN_FOLLOWERS);
+        }
         let go = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

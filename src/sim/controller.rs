@@ -159,14 +159,14 @@ pub fn evaluate(
 // registers; the arithmetic and its order are the same for every m and every split of the
 // followers into ranges, so a run's bits do not depend on how (or whether) it is parallelised.
 macro_rules! by_dim {
-    ($dim:expr, $f:ident::<M, $ch:literal>($($arg:expr),*)) => {
+    ($dim:expr, $f:ident::<M, $($ch:literal),*>($($arg:expr),*)) => {
         match $dim {
-            1 => $f::<1, $ch>($($arg),*),
-            2 => $f::<2, $ch>($($arg),*),
-            3 => $f::<3, $ch>($($arg),*),
-            4 => $f::<4, $ch>($($arg),*),
-            5 => $f::<5, $ch>($($arg),*),
-            6 => $f::<6, $ch>($($arg),*),
+            1 => $f::<1, $($ch),*>($($arg),*),
+            2 => $f::<2, $($ch),*>($($arg),*),
+            3 => $f::<3, $($ch),*>($($arg),*),
+            4 => $f::<4, $($ch),*>($($arg),*),
+            5 => $f::<5, $($ch),*>($($arg),*),
+            6 => $f::<6, $($ch),*>($($arg),*),
             _ => {}
         }
     };
@@ -207,15 +207,21 @@ avx2_where_present! {
     ) {
         // Instant channels (every preset's default) get a loop of their own, the channel branch
         // compiled out of it.
+        // Large networks get a third, which prefetches far senders' states.
         if x.received.is_some() {
             by_dim!(
                 x.dim,
-                messages_fixed::<M, true>(topology, laws, x, range, stride, out)
+                messages_fixed::<M, true, false>(topology, laws, x, range, stride, out)
+            );
+        } else if topology.far_arcs().is_empty() {
+            by_dim!(
+                x.dim,
+                messages_fixed::<M, false, false>(topology, laws, x, range, stride, out)
             );
         } else {
             by_dim!(
                 x.dim,
-                messages_fixed::<M, false>(topology, laws, x, range, stride, out)
+                messages_fixed::<M, false, true>(topology, laws, x, range, stride, out)
             );
         }
     }
@@ -235,15 +241,73 @@ avx2_where_present! {
         if r1.received.is_some() {
             by_dim!(
                 x.dim,
-                inputs_fixed::<M, true>(topology, laws, x, r1, range, out)
+                inputs_fixed::<M, true, false>(topology, laws, x, r1, range, out)
+            );
+        } else if topology.far_arcs().is_empty() {
+            by_dim!(
+                x.dim,
+                inputs_fixed::<M, false, false>(topology, laws, x, r1, range, out)
             );
         } else {
             by_dim!(
                 x.dim,
-                inputs_fixed::<M, false>(topology, laws, x, r1, range, out)
+                inputs_fixed::<M, false, true>(topology, laws, x, r1, range, out)
             );
         }
     }
+}
+
+/// How many followers ahead the rounds prefetch far senders' data: a miss to DRAM takes about
+/// as long as a few followers' arithmetic.
+const PREFETCH_AHEAD: usize = 16;
+
+/// A walk over the far arcs ([`Topology::far_arcs`]) a few followers ahead of a round. perf of
+/// 100,000 point masses put about half of round 1's samples on loads of the q_j, q̇_j of
+/// neighbours across the graph (the swarm's random chords), each a miss the loop waited for.
+struct FarAhead<'a> {
+    far: &'a [(u32, u32)],
+    next: usize,
+}
+
+impl<'a> FarAhead<'a> {
+    /// From the round's first follower `start` (`on`: false leaves the walk empty; channels read
+    /// their arcs in arc order, small networks are in cache).
+    #[inline(always)]
+    fn new(topology: &'a Topology, start: usize, on: bool) -> Self {
+        let far = if on { topology.far_arcs() } else { &[] };
+        let next = far.partition_point(|&(r, _)| (r as usize) < start + PREFETCH_AHEAD);
+        Self { far, next }
+    }
+
+    /// Call `f(j)` for every far sender of follower `i + PREFETCH_AHEAD`.
+    #[inline(always)]
+    fn senders_of(&mut self, i: usize, mut f: impl FnMut(usize)) {
+        while let Some(&(r, j)) = self.far.get(self.next)
+            && r as usize <= i + PREFETCH_AHEAD
+        {
+            f(j as usize);
+            self.next += 1;
+        }
+    }
+}
+
+/// Ask the CPU to start loading `data[at..at + len]` into cache: a hint with no effect on any
+/// value (and none at all off x86-64).
+#[inline(always)]
+fn prefetch(data: &[f64], at: usize, len: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v) = data.get(at..at + len) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let (first, last) = (v.as_ptr(), v.as_ptr().wrapping_add(len.saturating_sub(1)));
+        // SAFETY: SSE is part of every x86-64 CPU, and a prefetch of an address inside `data`
+        // reads no value and cannot fault.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(first.cast());
+            _mm_prefetch::<_MM_HINT_T0>(last.cast());
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (data, at, len);
 }
 
 /// e1_i and ė1_i (eqs. 3–4) from follower i's and its neighbours' states (as its channels
@@ -301,7 +365,7 @@ pub(crate) fn errors_from<const M: usize>(
 }
 
 #[inline(always)]
-fn messages_fixed<const M: usize, const CHANNELS: bool>(
+fn messages_fixed<const M: usize, const CHANNELS: bool, const FAR: bool>(
     topology: &Topology,
     laws: &[Law],
     x: &NetworkState<'_>,
@@ -317,7 +381,12 @@ fn messages_fixed<const M: usize, const CHANNELS: bool>(
     let e1s = out.e1.as_chunks_mut::<M>().0.iter_mut();
     let e1_dots = out.e1_dot.as_chunks_mut::<M>().0.iter_mut();
     let mut messages_rest = out.messages;
+    let mut ahead = FarAhead::new(topology, range.start, FAR);
     for (((i, law), e1), e1_dot) in range.zip(laws).zip(e1s).zip(e1_dots) {
+        ahead.senders_of(i, |j| {
+            prefetch(x.q, j * M, M);
+            prefetch(x.qd, j * M, M);
+        });
         let e = if CHANNELS {
             errors::<M>(topology, x, i)
         } else {
@@ -339,7 +408,7 @@ fn messages_fixed<const M: usize, const CHANNELS: bool>(
 }
 
 #[inline(always)]
-fn inputs_fixed<const M: usize, const CHANNELS: bool>(
+fn inputs_fixed<const M: usize, const CHANNELS: bool, const FAR: bool>(
     topology: &Topology,
     laws: &[Law],
     x: &NetworkState<'_>,
@@ -360,9 +429,11 @@ fn inputs_fixed<const M: usize, const CHANNELS: bool>(
     };
     let taus = out.tau.as_chunks_mut::<M>().0.iter_mut();
     let mut z_dot_rest = out.z_dot;
+    let mut ahead = FarAhead::new(topology, range.start, FAR);
     for ((((i, law), &b), z_range), tau_out) in
         range.zip(laws).zip(b).zip(z_offsets.windows(2)).zip(taus)
     {
+        ahead.senders_of(i, |j| prefetch(r1.messages, j * stride, stride.min(2 * M)));
         let e = Errors {
             e1: e1.get(i).copied().unwrap_or([0.0; M]),
             e1_dot: e1_dot.get(i).copied().unwrap_or([0.0; M]),

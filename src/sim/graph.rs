@@ -39,7 +39,21 @@ pub struct Topology {
     degree: Vec<f64>,
     /// Whether some follower arc has no reverse arc of the same weight (L_B is not symmetric).
     directed: bool,
+    /// Follower arcs `(receiver, sender)` whose sender is more than [`NEAR`] followers from its
+    /// receiver, in receiver order: the controller's rounds prefetch these senders' states and
+    /// messages a few followers ahead. Empty below [`FAR_MIN_FOLLOWERS`] followers.
+    far: Vec<(u32, u32)>,
 }
+
+/// Followers closer than this to a receiver are in cache when it needs them (they were just
+/// written, or will be read by the next few followers).
+pub const NEAR: usize = 64;
+
+/// Networks from this size prefetch their far arcs: below it a stage's data fits in L2 and the
+/// walk would only cost instructions. Measured on 2 cores (`cargo bench --bench sim`, alternated):
+/// 100,000 point masses 362 → 263 ns per follower-step on one thread (median of four), 100,000
+/// AUVs 872 → 678; 5,000 and 10,000 AUVs (in L3) moved within the noise.
+pub const FAR_MIN_FOLLOWERS: usize = 4_096;
 
 /// An undirected follower–follower edge `(i, j, a_ij)`, 0-based follower indices.
 pub type FollowerEdge = (usize, usize, f64);
@@ -136,6 +150,7 @@ impl Topology {
             b: Vec::new(),
             degree: Vec::new(),
             directed: false,
+            far: Vec::new(),
         };
         t.refresh();
         t
@@ -153,6 +168,18 @@ impl Topology {
         self.degree = (0..n)
             .map(|i| row_sum(&self.follower_offsets, &self.follower_adj, i))
             .collect();
+        self.far = if n >= FAR_MIN_FOLLOWERS && u32::try_from(n).is_ok() {
+            (0..n)
+                .flat_map(|i| {
+                    self.follower_neighbors(i)
+                        .iter()
+                        .filter(move |&&(j, _)| i.abs_diff(j) > NEAR)
+                        .map(move |&(j, _)| (i as u32, j as u32))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         self.directed = (0..n).any(|i| {
             self.follower_neighbors(i).iter().any(|&(j, w)| {
                 !self
@@ -179,6 +206,12 @@ impl Topology {
         }
         t.refresh();
         t
+    }
+
+    /// Follower arcs `(receiver, sender)` whose sender is far from its receiver in memory, in
+    /// receiver order (empty for networks small enough to stay in cache).
+    pub fn far_arcs(&self) -> &[(u32, u32)] {
+        &self.far
     }
 
     /// Whether L_B is not symmetric: some follower hears another that does not hear it back
