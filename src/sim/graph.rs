@@ -152,8 +152,27 @@ impl Topology {
             directed: false,
             far: Vec::new(),
         };
+        // The far arcs depend on who hears whom, not on the weights: made once here, kept by
+        // `with_edges_down`'s copies.
+        t.far = t.distant_arcs();
         t.refresh();
         t
+    }
+
+    /// The arcs for [`Self::far_arcs`] (none below [`FAR_MIN_FOLLOWERS`] followers).
+    fn distant_arcs(&self) -> Vec<(u32, u32)> {
+        let n = self.num_followers;
+        if n < FAR_MIN_FOLLOWERS || u32::try_from(n).is_err() {
+            return Vec::new();
+        }
+        (0..n)
+            .flat_map(|i| {
+                self.follower_neighbors(i)
+                    .iter()
+                    .filter(move |&&(j, _)| i.abs_diff(j) > NEAR)
+                    .map(move |&(j, _)| (i as u32, j as u32))
+            })
+            .collect()
     }
 
     /// Recompute b, the degrees and directedness from the arcs.
@@ -168,18 +187,6 @@ impl Topology {
         self.degree = (0..n)
             .map(|i| row_sum(&self.follower_offsets, &self.follower_adj, i))
             .collect();
-        self.far = if n >= FAR_MIN_FOLLOWERS && u32::try_from(n).is_ok() {
-            (0..n)
-                .flat_map(|i| {
-                    self.follower_neighbors(i)
-                        .iter()
-                        .filter(move |&&(j, _)| i.abs_diff(j) > NEAR)
-                        .map(move |&(j, _)| (i as u32, j as u32))
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
         self.directed = (0..n).any(|i| {
             self.follower_neighbors(i).iter().any(|&(j, w)| {
                 !self
