@@ -133,12 +133,12 @@ fn log_panel(area: &Area, p: &Panel, t: (f64, f64), lines: &[Line]) -> Res {
         .iter()
         .flat_map(|l| l.pts.iter().map(|&(_, v)| v))
         .collect();
-    values.sort_by(f64::total_cmp);
     let empty = values.is_empty();
     // Whole decades from the 1st percentile (isolated dips towards zero are clipped to the bottom)
     // to the peak, at most ten of them.
-    let (lo_e, hi_e) = match (values.get(values.len() / 100), values.last()) {
-        (Some(&p01), Some(&peak)) => {
+    let k = values.len() / 100;
+    let (lo_e, hi_e) = match (ranked(&mut values, k), highest(&values)) {
+        (Some(p01), Some(peak)) => {
             let hi_e = peak.log10().ceil().clamp(-300.0, 300.0);
             let lo_e = p01.log10().floor().max(hi_e - 10.0).min(hi_e - 1.0);
             (lo_e as i32, hi_e as i32)
@@ -427,10 +427,22 @@ fn wants_log(lines: &[Line]) -> bool {
         .flat_map(|l| l.pts.iter().map(|&(_, v)| v))
         .filter(|v| v.is_finite())
         .collect();
-    values.sort_by(f64::total_cmp);
-    let median = values.get(values.len() / 2).copied().unwrap_or(0.0);
-    let peak = values.last().copied().unwrap_or(0.0);
+    let k = values.len() / 2;
+    let median = ranked(&mut values, k).unwrap_or(0.0);
+    let peak = highest(&values).unwrap_or(0.0);
     median > 0.0 && peak > 20.0 * median
+}
+
+/// The value of rank `k` (from 0) of `values` in `f64::total_cmp`'s order: what sorting would put
+/// at `values[k]`, found in linear time (a full sort of the ~30,000 values of a panel cost more
+/// than drawing it). Reorders `values`.
+fn ranked(values: &mut [f64], k: usize) -> Option<f64> {
+    (k < values.len()).then(|| *values.select_nth_unstable_by(k, f64::total_cmp).1)
+}
+
+/// The last of `values` in `f64::total_cmp`'s order (what a sort would put last).
+fn highest(values: &[f64]) -> Option<f64> {
+    values.iter().copied().max_by(f64::total_cmp)
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -129,3 +129,131 @@ impl SinCosCache {
         (s, c)
     }
 }
+
+/// The most distinct sinusoids (ω, φ) [`LeaderPaths::eval_all`] evaluates from its table; paths
+/// with more take the one-by-one evaluation.
+const WAVES_MAX: usize = 8;
+
+/// Every leader's path, laid out to evaluate all of them at one instant, as the closed loop does
+/// twice a step: the bases `q0 + v·t` over one flat array, and each distinct sinusoid (ω, φ)
+/// once (the paper's four leaders share two). The bits are [`LeaderTrajectory::eval`]'s.
+#[derive(Clone, Debug)]
+pub struct LeaderPaths {
+    paths: Vec<LeaderTrajectory>,
+    dim: usize,
+    /// The bases of all paths, leader after leader (L·m), when every path has `dim` coordinates,
+    /// its terms at most [`WAVES_MAX`] distinct sinusoids; empty otherwise.
+    q0: Vec<f64>,
+    v: Vec<f64>,
+    /// The distinct `(ω, φ)`.
+    waves: Vec<(f64, f64)>,
+    /// Every term, leader after leader and in each leader's order (the order of its sums).
+    terms: Vec<FlatTerm>,
+}
+
+/// A sinusoidal term in [`LeaderPaths`]' table.
+#[derive(Clone, Copy, Debug)]
+struct FlatTerm {
+    /// Index in the flat L·m state.
+    at: usize,
+    /// Index of its `(ω, φ)` in `waves`.
+    wave: usize,
+    amplitude: f64,
+    /// `amplitude · ω`, the factor of its q̇ (as [`LeaderTrajectory::eval_cached`] forms it).
+    amplitude_omega: f64,
+}
+
+impl LeaderPaths {
+    /// `paths` for a configuration dimension `dim`.
+    pub fn new(paths: Vec<LeaderTrajectory>, dim: usize) -> Self {
+        let mut table = Self {
+            paths,
+            dim,
+            q0: Vec::new(),
+            v: Vec::new(),
+            waves: Vec::new(),
+            terms: Vec::new(),
+        };
+        let fits = |p: &LeaderTrajectory| {
+            p.q0.len() == dim && p.v.len() == dim && p.terms.iter().all(|s| s.coord < dim)
+        };
+        if !table.paths.iter().all(fits) {
+            return table;
+        }
+        let (mut waves, mut terms) = (Vec::new(), Vec::new());
+        for (l, p) in table.paths.iter().enumerate() {
+            for s in &p.terms {
+                let key = (s.omega_rad_s.to_bits(), s.phase_rad.to_bits());
+                let wave = match waves
+                    .iter()
+                    .position(|&(w, f): &(f64, f64)| (w.to_bits(), f.to_bits()) == key)
+                {
+                    Some(k) => k,
+                    None => {
+                        waves.push((s.omega_rad_s, s.phase_rad));
+                        waves.len() - 1
+                    }
+                };
+                terms.push(FlatTerm {
+                    at: l * dim + s.coord,
+                    wave,
+                    amplitude: s.amplitude,
+                    amplitude_omega: s.amplitude * s.omega_rad_s,
+                });
+            }
+        }
+        if waves.len() <= WAVES_MAX {
+            table.q0 = table.paths.iter().flat_map(|p| p.q0.clone()).collect();
+            table.v = table.paths.iter().flat_map(|p| p.v.clone()).collect();
+            (table.waves, table.terms) = (waves, terms);
+        }
+        table
+    }
+
+    /// The paths, one per leader.
+    pub fn paths(&self) -> &[LeaderTrajectory] {
+        &self.paths
+    }
+
+    /// Number of leaders.
+    pub fn len(&self) -> usize {
+        self.paths.len()
+    }
+
+    /// Whether there are no leaders.
+    pub fn is_empty(&self) -> bool {
+        self.paths.is_empty()
+    }
+
+    /// Every leader's `q(t)` and `q̇(t)` into `q` and `qd` (L·m each, leader after leader).
+    pub fn eval_all(&self, t: f64, q: &mut [f64], qd: &mut [f64]) {
+        let n = self.paths.len() * self.dim;
+        let (Some(q), Some(qd)) = (q.get_mut(..n), qd.get_mut(..n)) else {
+            return;
+        };
+        if self.q0.len() != n {
+            let mut cache = SinCosCache::default();
+            let m = self.dim;
+            for (l, p) in self.paths.iter().enumerate() {
+                let r = l * m..(l + 1) * m;
+                p.eval_cached(t, &mut q[r.clone()], &mut qd[r], &mut cache);
+            }
+            return;
+        }
+        for (((q, qd), &q0), &v) in q.iter_mut().zip(qd.iter_mut()).zip(&self.q0).zip(&self.v) {
+            *q = q0 + v * t;
+            *qd = v;
+        }
+        let mut sincos = [(0.0, 0.0); WAVES_MAX];
+        for (sc, &(omega, phase)) in sincos.iter_mut().zip(&self.waves) {
+            *sc = libm::sincos(omega * t + phase);
+        }
+        for s in &self.terms {
+            let (sn, cs) = sincos[s.wave % WAVES_MAX];
+            if let (Some(q), Some(qd)) = (q.get_mut(s.at), qd.get_mut(s.at)) {
+                *q += s.amplitude * sn;
+                *qd += s.amplitude_omega * cs;
+            }
+        }
+    }
+}

@@ -7,7 +7,6 @@ use crate::sim::current::CurrentSpec;
 use crate::sim::disturbance::Disturbance;
 use crate::sim::integrator::OdeSystem;
 use crate::sim::lanes::{LANES, batches_pay};
-use crate::sim::leaders::SinCosCache;
 use crate::sim::models::{DisturbanceLaw, MAX_DIM, Model, ModelLanes};
 use crate::sim::network::{Live, NetState, Stage};
 use crate::sim::parallel::{Slots, over_followers, parallel};
@@ -20,16 +19,8 @@ pub(super) fn fill_leaders(sys: &System, t: f64, scratch: &mut Scratch) {
         return;
     }
     scratch.leaders_at = Some(t.to_bits());
-    let m = sys.dim;
-    let mut cache = SinCosCache::default();
-    for (l, traj) in sys.leaders.iter().enumerate() {
-        traj.eval_cached(
-            t,
-            &mut scratch.leader_q[l * m..(l + 1) * m],
-            &mut scratch.leader_qd[l * m..(l + 1) * m],
-            &mut cache,
-        );
-    }
+    sys.leaders
+        .eval_all(t, &mut scratch.leader_q, &mut scratch.leader_qd);
 }
 
 /// The closed loop as an ODE for the integrator, borrowing the fixed parts for one step.
@@ -105,7 +96,7 @@ pub(super) fn rhs(
     };
     let channels = sys.channels.as_ref().zip(net.as_mut());
     if let Some((ch, (st, stage))) = &channels {
-        ch.receive_states(st, *stage, live, &sys.leaders, received);
+        ch.receive_states(st, *stage, live, sys.leaders.paths(), received);
     }
     let state = NetworkState {
         dim: m,

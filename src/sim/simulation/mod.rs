@@ -22,7 +22,7 @@ use super::graph::Topology;
 use super::integrator::Rk4;
 use super::laws::Law;
 use super::layout::StateLayout;
-use super::leaders::LeaderTrajectory;
+use super::leaders::LeaderPaths;
 use super::models::{DisturbanceLaw, Guard, MAX_DIM, Model, ModelError, ModelLanes};
 use super::network::schedule::Schedule;
 use super::network::{Channels, Live, NetState, NetworkSpec, Received, Stage};
@@ -94,7 +94,7 @@ pub struct Snapshot {
 struct System {
     dim: usize,
     models: Vec<Model>,
-    leaders: Vec<LeaderTrajectory>,
+    leaders: LeaderPaths,
     /// The graph in effect now: `base_topology` with the edges the schedule has switched off at weight 0.
     topology: Topology,
     /// Every edge up.
@@ -209,7 +209,7 @@ impl Simulation {
         let sys = System {
             dim: m,
             models: c.models,
-            leaders: c.leaders,
+            leaders: LeaderPaths::new(c.leaders, m),
             topology: c.topology.clone(),
             base_topology: c.topology,
             schedule: c.schedule,
@@ -384,13 +384,7 @@ impl Simulation {
         let m = self.sys.dim;
         let mut q = vec![0.0; self.num_leaders() * m];
         let mut qd = q.clone();
-        for (l, traj) in self.sys.leaders.iter().enumerate() {
-            traj.eval(
-                t_secs,
-                &mut q[l * m..(l + 1) * m],
-                &mut qd[l * m..(l + 1) * m],
-            );
-        }
+        self.sys.leaders.eval_all(t_secs, &mut q, &mut qd);
         (q, qd)
     }
 
@@ -443,7 +437,7 @@ impl Simulation {
                     part: 0,
                     commit: false,
                 },
-                leaders: &self.sys.leaders,
+                leaders: self.sys.leaders.paths(),
             }),
             channel_specs: &self.sys.channel_specs,
             stride: self.scratch.signals.message_stride,
