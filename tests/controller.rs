@@ -202,7 +202,10 @@ fn large_network_rounds_match_follower_by_follower() {
     fe.extend((0..n / 10).map(|k| (10 * k, (10 * k * 37 + n / 3) % n, 0.7)));
     fe.retain(|&(a, b, _)| a != b);
     let t = Topology::new(2, n, &fe, &[(0, 0, 1.0), (1, n / 2, 2.0)]);
-    assert!(!t.far_arcs().is_empty());
+    assert_eq!(
+        t.far_arcs().is_empty(),
+        !containment::sim::graph::FAR_PREFETCH
+    );
     let laws: Vec<Law> = gains(n).into_iter().map(Law::Paper).collect();
     let wave = |k: usize, a: f64| -> Vec<f64> {
         (0..k)

@@ -150,7 +150,7 @@ fn large_network_weights_have_unit_row_sums() {
 /// than `NEAR` followers from its receiver, in receiver order, and none for small networks.
 #[test]
 fn far_arcs_are_the_distant_arcs_in_receiver_order() {
-    use containment::sim::graph::{FAR_MIN_FOLLOWERS, NEAR};
+    use containment::sim::graph::{FAR_MIN_FOLLOWERS, FAR_PREFETCH, NEAR};
     let ring = |n: usize| -> Vec<(usize, usize, f64)> {
         let mut e: Vec<_> = (0..n).map(|i| (i, (i + 1) % n, 1.0)).collect();
         // Chords across the ring, some within NEAR of each other.
@@ -170,6 +170,8 @@ fn far_arcs_are_the_distant_arcs_in_receiver_order() {
         })
         .collect();
     assert!(expected.len() > n / 10, "the test graph has far arcs");
+    // Where the rounds cannot prefetch (not x86-64), nothing is listed.
+    let expected = if FAR_PREFETCH { expected } else { Vec::new() };
     assert_eq!(t.far_arcs(), &expected[..]);
     assert!(t.far_arcs().windows(2).all(|w| w[0].0 <= w[1].0));
     // Edges switched off keep their place (weight 0), so their arcs stay listed.

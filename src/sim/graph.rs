@@ -41,7 +41,8 @@ pub struct Topology {
     directed: bool,
     /// Follower arcs `(receiver, sender)` whose sender is more than [`NEAR`] followers from its
     /// receiver, in receiver order: the controller's rounds prefetch these senders' states and
-    /// messages a few followers ahead. Empty below [`FAR_MIN_FOLLOWERS`] followers.
+    /// messages a few followers ahead. Empty below [`FAR_MIN_FOLLOWERS`] followers and without
+    /// [`FAR_PREFETCH`].
     far: Vec<(u32, u32)>,
 }
 
@@ -54,6 +55,11 @@ pub const NEAR: usize = 64;
 /// 100,000 point masses 362 → 263 ns per follower-step on one thread (median of four), 100,000
 /// AUVs 872 → 678; 5,000 and 10,000 AUVs (in L3) moved within the noise.
 pub const FAR_MIN_FOLLOWERS: usize = 4_096;
+
+/// Whether the rounds prefetch far senders at all: on x86-64 (`_mm_prefetch`). Elsewhere (the
+/// browser's wasm) a prefetch is no instruction, so no far arcs are listed and large networks
+/// take the rounds without the walk.
+pub const FAR_PREFETCH: bool = cfg!(target_arch = "x86_64");
 
 /// An undirected follower–follower edge `(i, j, a_ij)`, 0-based follower indices.
 pub type FollowerEdge = (usize, usize, f64);
@@ -159,10 +165,11 @@ impl Topology {
         t
     }
 
-    /// The arcs for [`Self::far_arcs`] (none below [`FAR_MIN_FOLLOWERS`] followers).
+    /// The arcs for [`Self::far_arcs`] (none below [`FAR_MIN_FOLLOWERS`] followers, or without
+    /// [`FAR_PREFETCH`]).
     fn distant_arcs(&self) -> Vec<(u32, u32)> {
         let n = self.num_followers;
-        if n < FAR_MIN_FOLLOWERS || u32::try_from(n).is_err() {
+        if !FAR_PREFETCH || n < FAR_MIN_FOLLOWERS || u32::try_from(n).is_err() {
             return Vec::new();
         }
         (0..n)
