@@ -253,12 +253,15 @@ impl AuvLanes {
         if laws.iter().any(|l| l.current.is_some() || l.frame != frame) {
             return false;
         }
-        if [q.len(), qd.len(), tau.len(), qdd.len()]
-            .iter()
-            .any(|&n| n != 6 * LANES)
-        {
+        // As arrays, so that the gathers and the write-back below index without checks.
+        let (Ok(q), Ok(qd), Ok(tau), Ok(qdd)) = (
+            <&[f64; 6 * LANES]>::try_from(q),
+            <&[f64; 6 * LANES]>::try_from(qd),
+            <&[f64; 6 * LANES]>::try_from(tau),
+            <&mut [f64; 6 * LANES]>::try_from(qdd),
+        ) else {
             return false;
-        }
+        };
         let (q, qd, tau) = (by_coord(q), by_coord(qd), by_coord(tau));
         let law = Disturbance {
             gain: gather(laws.each_ref().map(|l| &l.velocity_gain)),
@@ -316,7 +319,7 @@ impl AuvLanes {
 
 /// Four vehicles' 6-vectors, vehicle by vehicle, as six lanes of four, coordinate by coordinate.
 #[inline(always)]
-fn by_coord(v: &[f64]) -> [F64x4; 6] {
+fn by_coord(v: &[f64; 6 * LANES]) -> [F64x4; 6] {
     std::array::from_fn(|k| F64x4::from_fn(|l| v[6 * l + k]))
 }
 
@@ -401,7 +404,12 @@ mod tests {
             let mut got = [f64::NAN; 6 * LANES];
             assert!(lanes.accelerations(&q, &qd, &tau, &laws, &mut got));
             let portable = {
-                let (qc, qdc, tauc) = (by_coord(&q), by_coord(&qd), by_coord(&tau));
+                let whole = |v: &[f64]| -> [f64; 6 * LANES] { v.try_into().expect("4 vehicles") };
+                let (qc, qdc, tauc) = (
+                    by_coord(&whole(&q)),
+                    by_coord(&whole(&qd)),
+                    by_coord(&whole(&tau)),
+                );
                 let law = Disturbance {
                     gain: gather(laws.each_ref().map(|l| &l.velocity_gain)),
                     offset: gather(laws.each_ref().map(|l| &l.offset)),
