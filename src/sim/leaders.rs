@@ -231,6 +231,7 @@ impl LeaderPaths {
         let (Some(q), Some(qd)) = (q.get_mut(..n), qd.get_mut(..n)) else {
             return;
         };
+        // `q0` holds L·m numbers exactly when the paths fit the table (see `new`).
         if self.q0.len() != n {
             let mut cache = SinCosCache::default();
             let m = self.dim;
@@ -249,6 +250,7 @@ impl LeaderPaths {
             *sc = libm::sincos(omega * t + phase);
         }
         for s in &self.terms {
+            // `wave` < WAVES_MAX always: the `%` only spares a bounds check.
             let (sn, cs) = sincos[s.wave % WAVES_MAX];
             if let (Some(q), Some(qd)) = (q.get_mut(s.at), qd.get_mut(s.at)) {
                 *q += s.amplitude * sn;
