@@ -223,7 +223,8 @@ impl Topology {
     }
 
     /// Follower arcs `(receiver, sender)` whose sender is far from its receiver in memory, in
-    /// receiver order (empty for networks small enough to stay in cache).
+    /// receiver order (empty for networks small enough to stay in cache, and off x86-64: see
+    /// [`FAR_PREFETCH`]).
     pub fn far_arcs(&self) -> &[(u32, u32)] {
         &self.far
     }

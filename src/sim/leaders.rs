@@ -203,8 +203,16 @@ impl LeaderPaths {
             }
         }
         if waves.len() <= WAVES_MAX {
-            table.q0 = table.paths.iter().flat_map(|p| p.q0.clone()).collect();
-            table.v = table.paths.iter().flat_map(|p| p.v.clone()).collect();
+            table.q0 = table
+                .paths
+                .iter()
+                .flat_map(|p| p.q0.iter().copied())
+                .collect();
+            table.v = table
+                .paths
+                .iter()
+                .flat_map(|p| p.v.iter().copied())
+                .collect();
             (table.waves, table.terms) = (waves, terms);
         }
         table
